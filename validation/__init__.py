@@ -1,0 +1,1 @@
+"""Runnable validation cases of the FvK engine against exact solutions."""
