@@ -62,13 +62,13 @@ class AffineConstraint:
         return np.flatnonzero(inside)
 
     def restrict(self, x: np.ndarray) -> np.ndarray:
-        """Reduced unknowns closest to ``x`` in the least-squares sense (exact if ``x`` admissible)."""
+        """Reduced unknowns closest to ``x`` in least squares (exact if ``x`` is admissible)."""
         TtT = (self.T.T @ self.T).tocsc()
         return sp.linalg.spsolve(TtT, self.T.T @ (x - self.g))
 
 
 class Constraints:
-    """Collects fixed values and linear ties on ``n`` DOFs, then builds an :class:`AffineConstraint`.
+    """Collects fixed values and linear ties on ``n`` DOFs; builds an :class:`AffineConstraint`.
 
     Parameters
     ----------

@@ -12,7 +12,7 @@ from skfem import MeshTri
 
 
 def _checkerboard_triangles(n_a: int, n_b: int, n_a_nodes: int, wrap_a: bool) -> np.ndarray:
-    """Triangles of an ``n_a x n_b`` quad grid whose node ``(i, j)`` has index ``j n_a_nodes + i``."""
+    """Triangles of an ``n_a x n_b`` quad grid; node ``(i, j)`` has index ``j n_a_nodes + i``."""
     i, j = np.meshgrid(np.arange(n_a), np.arange(n_b), indexing="ij")
     i, j = i.ravel(), j.ravel()
     i1 = (i + 1) % n_a_nodes if wrap_a else i + 1

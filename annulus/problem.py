@@ -100,7 +100,8 @@ class FvKProblem:
         """Total energy ``E = stretching + bending - work`` (J)."""
         _, w = self.space.split(x)
         f = self.fields(x)
-        stretching = asm(forms.stretching_energy(self.material), self.space.bending_basis, eps=f.eps)
+        basis = self.space.bending_basis
+        stretching = asm(forms.stretching_energy(self.material), basis, eps=f.eps)
         dw = w - self.w0
         return float(stretching + 0.5 * dw @ (self.K_bending @ dw) - self.load @ w)
 
@@ -132,7 +133,8 @@ class FvKProblem:
         columns, eta : ndarray
             Reduced unknowns of the membrane block and their increment.
         """
-        key = hash((constraint.T.shape, constraint.T.indices.tobytes(), constraint.T.data.tobytes()))
+        T = constraint.T
+        key = hash((T.shape, T.indices.tobytes(), T.indptr.tobytes(), T.data.tobytes()))
         if self._membrane_factor is None or self._membrane_factor[0] != key:
             columns = constraint.columns_of(slice(0, self.space.n_u))
             T_u = constraint.T[: self.space.n_u][:, columns]

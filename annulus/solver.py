@@ -133,11 +133,10 @@ def _descent_direction(
     D = sp.diags(diag)
     mu = 0.0
     for attempt in range(options.max_shifts + 1):
-        d = _factor_solve((A + mu * D).tocsc() if mu else A.tocsc(), -r)
-        if d is not None:
-            slope, curvature = r @ d, d @ (A @ d)
-            if slope < 0.0 and curvature > 0.0:
-                return d, mu
+        shifted = A + mu * D if mu else A
+        d = _factor_solve(shifted.tocsc(), -r)
+        if d is not None and r @ d < 0.0 and d @ (shifted @ d) > 0.0:
+            return d, mu
         mu = 1e-8 if attempt == 0 else 10.0 * mu
     return None, mu
 

@@ -1,0 +1,99 @@
+"""The ``annulus`` command line.
+
+Every user error ends with one line on stderr naming the offending input and
+exit code 2; no traceback is shown for bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Sequence
+
+
+class UsageError(Exception):
+    """Bad user input: reported as one line with exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # argparse's own errors also exit 2, on one line
+        raise UsageError(message)
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _validate_cylinder(args: argparse.Namespace) -> int:
+    from validation.cylinder import CylinderCase, run
+
+    from .material import Material
+
+    try:
+        material = Material(E=args.E, nu=args.nu, t=args.t)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    if args.t >= 1.0:
+        raise UsageError(f"t (thickness) must be < the sheet width 1 m, got {args.t}")
+    out = run(CylinderCase(material=material, membrane_order=args.order))
+    record = {
+        "energy": out.energy,
+        "exact": out.exact,
+        "rel_error": out.rel_error,
+        "wall_s": out.wall_s,
+        "E": material.E,
+        "nu": material.nu,
+        "t": material.t,
+    }
+    if args.json:
+        print(json.dumps(record))
+    else:
+        print(f"energy     {out.energy:.9e} J")
+        print(f"exact      {out.exact:.9e} J   (B kappa^2 L b / 2)")
+        print(f"rel_error  {out.rel_error:+.3e}")
+        print(f"wall_s     {out.wall_s:.2f}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``annulus`` command."""
+    from .material import PAPER_POISSON_RATIO, PAPER_YOUNG_MODULUS
+
+    parser = _Parser(prog="annulus", description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    validate = commands.add_parser("validate", help="run a validation case with a known answer")
+    cases = validate.add_subparsers(dest="case", required=True, parser_class=_Parser)
+    cylinder = cases.add_parser("cylinder", help="roll a 1 x 2 pi sheet into a unit cylinder")
+    cylinder.add_argument("--nu", type=_finite, default=PAPER_POISSON_RATIO, help="Poisson ratio")
+    cylinder.add_argument("--t", type=_finite, default=1e-3, help="thickness (m)")
+    cylinder.add_argument("--E", type=_finite, default=PAPER_YOUNG_MODULUS, help="Young modulus")
+    cylinder.add_argument("--order", type=int, choices=(1, 2, 3), default=3, help="membrane order")
+    cylinder.add_argument("--json", action="store_true", help="print one JSON object")
+    cylinder.set_defaults(handler=_validate_cylinder)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``annulus`` console script; returns the exit code."""
+    try:
+        args = build_parser().parse_args(argv)
+        return args.handler(args)
+    except UsageError as err:
+        print(f"annulus: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("annulus: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,74 @@
+"""Minimizer and constraint mechanism: results are honest, constraints are exact."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from annulus.constraints import Constraints
+from annulus.solver import NewtonOptions, minimize
+
+
+class Quartic:
+    """E(x) = sum(a x^4 / 4 - b x^2 / 2): a double well whose origin is a saddle."""
+
+    def __init__(self, n, a=1.0, b=1.0):
+        self.a, self.b = a, b
+
+    def energy(self, x):
+        return float(np.sum(self.a * x**4 / 4 - self.b * x**2 / 2))
+
+    def linearize(self, x):
+        return self.a * x**3 - self.b * x, sp.diags(3 * self.a * x**2 - self.b).tocsr()
+
+    def relax(self, x, constraint):
+        return np.array([], dtype=int), np.array([])
+
+
+def test_newton_reaches_a_minimum_through_an_indefinite_tangent():
+    """Near x = 0 the tangent is negative definite; the shift keeps every step a descent."""
+    problem = Quartic(3)
+    constraint = Constraints(3).build()
+    result = minimize(problem, np.array([0.1, -0.2, 0.05]), constraint)
+    assert result.converged
+    assert np.allclose(np.abs(result.x), 1.0, atol=1e-10)
+    assert any(mu > 0 for mu in result.shifts)
+    assert np.all(np.diff(result.energy_history) <= 1e-15)
+
+
+def test_unconverged_solve_is_never_reported_as_converged():
+    problem = Quartic(2)
+    result = minimize(problem, np.array([30.0, -20.0]), Constraints(2).build(),
+                      NewtonOptions(max_iterations=2))
+    assert not result.converged
+    assert "no convergence" in result.reason
+
+
+def test_non_finite_residual_stops_with_a_reason():
+    class Broken(Quartic):
+        def linearize(self, x):
+            r, K = super().linearize(x)
+            return r * np.nan, K
+
+    result = minimize(Broken(2), np.array([0.3, 0.4]), Constraints(2).build())
+    assert not result.converged and "non-finite" in result.reason
+
+
+def test_fixed_ties_and_zero_mean():
+    constraints = Constraints(6).fix([0], [2.0]).tie(5, [1, 2], [0.5, -1.0], offset=3.0)
+    constraints.zero_mean(np.array([3, 4, 1]))
+    c = constraints.build()
+    y = np.arange(1.0, c.T.shape[1] + 1)
+    x = c.expand(y)
+    assert x[0] == 2.0
+    assert x[5] == pytest.approx(0.5 * x[1] - x[2] + 3.0)
+    assert x[3] + x[4] + x[1] == pytest.approx(0.0)
+    assert np.allclose(c.restrict(x), y)
+
+
+def test_constraint_errors():
+    with pytest.raises(ValueError, match="both fixed and tied"):
+        Constraints(3).fix([1]).tie(1, [0], [1.0]).build()
+    with pytest.raises(ValueError, match="not free"):
+        Constraints(3).fix([0]).tie(1, [0], [1.0]).build()
+    with pytest.raises(ValueError, match="finite"):
+        Constraints(3).fix([0], [np.nan])
