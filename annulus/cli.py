@@ -63,6 +63,21 @@ def _validate_cylinder(args: argparse.Namespace) -> int:
     return 0
 
 
+def _model(args: argparse.Namespace) -> int:
+    import model
+
+    if args.m != int(args.m):
+        raise UsageError(f"--m must be an integer wavenumber, got {args.m}")
+    try:
+        record = model.predictions(args.delta, args.w, int(args.m), t=args.t, E=args.E, nu=args.nu)
+        if args.surface:
+            model.surface(args.delta, args.w, int(args.m)).write(args.surface)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    print(json.dumps(record) if args.json else model.format_predictions(record))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``annulus`` command."""
     from .material import PAPER_POISSON_RATIO, PAPER_YOUNG_MODULUS
@@ -79,6 +94,17 @@ def build_parser() -> argparse.ArgumentParser:
     cylinder.add_argument("--order", type=int, choices=(1, 2, 3), default=3, help="membrane order")
     cylinder.add_argument("--json", action="store_true", help="print one JSON object")
     cylinder.set_defaults(handler=_validate_cylinder)
+
+    predict = commands.add_parser("model", help="cone-triangle predictions for (w, m, delta)")
+    predict.add_argument("--w", type=_finite, required=True, help="annulus width")
+    predict.add_argument("--m", type=_finite, required=True, help="wavenumber")
+    predict.add_argument("--delta", type=_finite, required=True, help="inner contraction")
+    predict.add_argument("--t", type=_finite, default=None, help="thickness (adds energies)")
+    predict.add_argument("--E", type=_finite, default=PAPER_YOUNG_MODULUS, help="Young modulus")
+    predict.add_argument("--nu", type=_finite, default=PAPER_POISSON_RATIO, help="Poisson ratio")
+    predict.add_argument("--json", action="store_true", help="print one JSON object")
+    predict.add_argument("--surface", default=None, help="write the 3-D surface (e.g. out.vtu)")
+    predict.set_defaults(handler=_model)
     return parser
 
 
