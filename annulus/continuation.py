@@ -28,11 +28,15 @@ then puts the prescribed DOFs at their new values and relaxes the membrane.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import numpy as np
-import scipy.sparse.linalg as spla
 
 from .constraints import AffineConstraint
-from .solver import EnergyProblem
+from .linalg import factorize
+from .solver import EnergyProblem, NewtonOptions, SolveResult, minimize
+from .stability import smallest_eigenpair
 
 
 def _relaxed(problem: EnergyProblem, x: np.ndarray, constraint: AffineConstraint) -> np.ndarray:
@@ -102,10 +106,162 @@ def tangent_predictor(
     R, K = problem.linearize(x)
     A = new.reduce_matrix(K)
     b = -new.reduce(R + K @ dg)
-    try:
-        eta = spla.splu(A.tocsc()).solve(b)
-    except RuntimeError:
-        eta = None
-    if eta is None or not np.all(np.isfinite(eta)) or eta @ (A @ eta) <= 0.0:
+    factor = factorize(A)
+    if factor is not None and factor.negative_pivots == 0:
+        eta = factor.solve(b)
+    else:
         eta = np.zeros(new.T.shape[1])
     return _relaxed(problem, x + dg + new.T @ eta, new)
+
+
+@dataclass
+class Step:
+    """One accepted load step: a converged state with a positive definite tangent.
+
+    ``solve.negative_eigenvalues == 0`` is the stability certificate.
+    """
+
+    @property
+    def stable(self) -> bool:
+        """True when the reduced tangent has no negative eigenvalue."""
+        return self.solve.converged and self.solve.negative_eigenvalues == 0
+
+
+    load: float
+    x: np.ndarray
+    solve: SolveResult
+    cutbacks: int = 0
+    saddle_escapes: int = 0
+    snap: bool = False
+
+
+@dataclass(frozen=True)
+class PathOptions:
+    """Step control of :func:`follow`.
+
+    Parameters
+    ----------
+    first_step, max_step, min_step : float
+        First, largest and smallest load increment.
+    grow, shrink : float
+        Step factors after an easy convergence (<= ``easy_iterations``) and after a failure.
+    easy_iterations : int
+        Newton iterations at or below which the next step grows.
+    snap_iterations : int
+        Iteration budget of the descent to the next minimum at a fold.
+    max_escapes : int
+        Saddle escapes per step before the run fails.
+    escape_amplitude : float
+        Size (m) of the largest DOF change of a saddle escape; use about the thickness.
+    """
+
+    first_step: float = 1e-4
+    max_step: float = 0.02
+    min_step: float = 1e-7
+    grow: float = 2.0
+    shrink: float = 0.25
+    easy_iterations: int = 5
+    snap_iterations: int = 400
+    max_escapes: int = 3
+    escape_amplitude: float = 1e-3
+
+
+class PathFailure(RuntimeError):
+    """The path could not be continued; ``steps`` holds every accepted step."""
+
+    def __init__(self, message: str, steps: list[Step]) -> None:
+        super().__init__(message)
+        self.steps = steps
+
+
+def _escape(problem, x, constraint, stability, newton, amplitude):
+    """Leave a saddle along its negative-curvature direction and minimize again.
+
+    Both signs and several step sizes are tried; the step is normalised so that its
+    largest component is ``amplitude`` (a deflection scale, e.g. the thickness).
+    Returns the lowest converged minimum reached, or None.
+    """
+    direction = constraint.T @ stability.vector
+    direction /= np.abs(direction).max()
+    energy, best = problem.energy(x), None
+    for scale in (1.0, 0.1, 10.0, 0.01):
+        for sign in (1.0, -1.0):
+            trial = x + sign * scale * amplitude * direction
+            if problem.energy(trial) < energy:
+                result = minimize(problem, trial, constraint, newton)
+                if result.converged and (best is None or result.energy < best.energy):
+                    best = result
+        if best is not None:
+            return best
+    return None
+
+
+def follow(
+    problem: EnergyProblem,
+    constraint_at: Callable[[float], AffineConstraint],
+    load_max: float,
+    x0: np.ndarray,
+    options: PathOptions | None = None,
+    newton: NewtonOptions | None = None,
+    on_step: Callable[[Step], None] | None = None,
+) -> list[Step]:
+    """Follow a branch of local minima from load 0 to ``load_max``.
+
+    Every accepted step is converged, and the minimizer's convergence test implies a
+    positive definite reduced tangent (its inertia is checked by the factorization).  A
+    saddle is left along its negative-curvature eigenvector.  When the followed minimum
+    disappears at a fold (the step has been cut below ``min_step``), the minimizer is
+    allowed to descend to the next minimum,
+    as a slowly loaded sheet snaps; that step is marked ``snap``.
+
+    Raises
+    ------
+    PathFailure
+        When even the snap descent fails; the exception carries the accepted steps.
+    """
+    options = options or PathOptions()
+    newton = newton or NewtonOptions()
+    snap_newton = NewtonOptions(**{**newton.__dict__, "max_iterations": options.snap_iterations})
+    states, loads, constraints = [np.asarray(x0, float)], [0.0], [constraint_at(0.0)]
+    steps: list[Step] = []
+    increment, cutbacks = options.first_step, 0
+    while loads[-1] < load_max * (1 - 1e-12):
+        load = min(loads[-1] + increment, load_max)
+        new = constraint_at(load)
+        guess = predict(problem, states, loads, constraints, load, new)
+        result = minimize(problem, guess, new, newton)
+        snap, escapes = False, 0
+        while result.saddle:
+            if escapes == options.max_escapes:
+                raise PathFailure(f"saddle at load {load:.6g} could not be left", steps)
+            stability = smallest_eigenpair(new.reduce_matrix(problem.linearize(result.x)[1]))
+            escaped = _escape(
+                problem, result.x, new, stability, snap_newton, options.escape_amplitude
+            )
+            escapes += 1
+            if escaped is None:
+                raise PathFailure(f"no descent from the saddle at load {load:.6g}", steps)
+            result = escaped
+        if not result.converged:
+            if increment > options.min_step:
+                increment = max(increment * options.shrink, options.min_step)
+                cutbacks += 1
+                continue
+            snap = True
+            result = minimize(problem, guess, new, snap_newton)
+            if not result.converged:
+                raise PathFailure(
+                    f"no minimum found at load {load:.6g} after the fold: {result.reason}", steps
+                )
+        step = Step(load, result.x, result, cutbacks, escapes, snap or escapes > 0)
+        steps.append(step)
+        if on_step is not None:
+            on_step(step)
+        states, loads, constraints = states[-1:] + [result.x], loads[-1:] + [load], [new]
+        if snap or escapes:
+            states, loads = states[-1:], loads[-1:]
+        constraints = [new]
+        cutbacks = 0
+        if result.iterations <= options.easy_iterations:
+            increment = min(increment * options.grow, options.max_step)
+    return steps

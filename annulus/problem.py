@@ -11,12 +11,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from skfem import asm
 
 from . import forms
 from .constraints import AffineConstraint
 from .kinematics import curvature, membrane_strain
+from .linalg import factorize
 from .material import Material, membrane_stress
 from .space import FvKSpace
 
@@ -138,7 +138,7 @@ class FvKProblem:
         if self._membrane_factor is None or self._membrane_factor[0] != key:
             columns = constraint.columns_of(slice(0, self.space.n_u))
             T_u = constraint.T[: self.space.n_u][:, columns]
-            factor = spla.splu((T_u.T @ self.K_membrane @ T_u).tocsc())
+            factor = factorize(T_u.T @ self.K_membrane @ T_u)
             self._membrane_factor = (key, columns, (T_u, factor))
         _, columns, (T_u, factor) = self._membrane_factor
         r_u = asm(forms.membrane_residual, self.space.membrane_basis, N=self.fields(x).N)

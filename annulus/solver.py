@@ -16,7 +16,10 @@ are scaled: the Newton decrement ``lambda^2 = -r . d`` and the
 diagonally scaled residual ``rho^2 = sum r_i^2 / A_ii`` must both fall below
 ``energy_tol * max(|E|, energy_scale)``.  The minimizer never reports an
 unconverged state as converged: every exit other than that test sets
-``converged = False`` with a reason.
+``converged = False`` with a reason.  Convergence requires an unshifted step, so
+a converged state has a positive definite reduced tangent: it is a certified
+strict local minimum.  A stationary point with an indefinite tangent is
+returned with ``saddle = True``.
 """
 
 from __future__ import annotations
@@ -27,9 +30,9 @@ from typing import Protocol
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from .constraints import AffineConstraint
+from .linalg import factorize
 
 
 class EnergyProblem(Protocol):
@@ -97,6 +100,11 @@ class SolveResult:
         Levenberg–Marquardt shift ``mu`` used at each iteration (0 for a pure Newton step).
     timing : dict
         Wall seconds spent in ``assembly`` and ``solve``.
+    negative_eigenvalues : int
+        Negative pivots of the reduced tangent at the last iterate (its inertia); 0 at a
+        converged state, which is therefore a certified local minimum.  -1: singular.
+    saddle : bool
+        True when the solve stopped at a stationary point whose tangent is indefinite.
     """
 
     x: np.ndarray
@@ -108,6 +116,8 @@ class SolveResult:
     decrement_history: list[float] = field(default_factory=list)
     shifts: list[float] = field(default_factory=list)
     timing: dict[str, float] = field(default_factory=lambda: {"assembly": 0.0, "solve": 0.0})
+    negative_eigenvalues: int = -1
+    saddle: bool = False
 
     @property
     def energy(self) -> float:
@@ -115,30 +125,29 @@ class SolveResult:
         return self.energy_history[-1] if self.energy_history else float("nan")
 
 
-def _factor_solve(A: sp.csc_matrix, b: np.ndarray) -> np.ndarray | None:
-    """Sparse LU solve; None when the matrix is numerically singular or the result is not finite."""
-    try:
-        d = spla.splu(A).solve(b)
-    except RuntimeError:
-        return None
-    return d if np.all(np.isfinite(d)) else None
-
-
 def _descent_direction(
     A: sp.csr_matrix, r: np.ndarray, options: NewtonOptions
-) -> tuple[np.ndarray | None, float]:
-    """Newton direction, shifted toward ``-D^{-1} r`` until it is a positive-curvature descent."""
+) -> tuple[np.ndarray | None, float, int]:
+    """Newton direction, or a Levenberg–Marquardt direction where ``A`` is not positive definite.
+
+    Returns the direction (None on failure), the shift used and the number of negative
+    pivots (= negative eigenvalues) of the unshifted ``A``; -1 if ``A`` is singular.
+    """
     diag = np.abs(A.diagonal())
     diag[diag == 0.0] = 1.0
     D = sp.diags(diag)
-    mu = 0.0
+    mu, inertia = 0.0, -1
     for attempt in range(options.max_shifts + 1):
         shifted = A + mu * D if mu else A
-        d = _factor_solve(shifted.tocsc(), -r)
-        if d is not None and r @ d < 0.0 and d @ (shifted @ d) > 0.0:
-            return d, mu
+        factor = factorize(shifted)
+        if attempt == 0:
+            inertia = factor.negative_pivots if factor is not None else -1
+        if factor is not None and factor.negative_pivots == 0:
+            d = factor.solve(-r)
+            if np.all(np.isfinite(d)) and r @ d < 0.0:
+                return d, mu, inertia
         mu = 1e-8 if attempt == 0 else 10.0 * mu
-    return None, mu
+    return None, mu, inertia
 
 
 def minimize(
@@ -181,7 +190,8 @@ def minimize(
         diag = np.abs(A.diagonal())
         rho2 = float(np.sum(r**2 / np.where(diag > 0.0, diag, 1.0)))
         tic = time.perf_counter()
-        d, mu = _descent_direction(A, r, options)
+        d, mu, inertia = _descent_direction(A, r, options)
+        result.negative_eigenvalues = inertia
         result.timing["solve"] += time.perf_counter() - tic
         result.iterations += 1
         result.energy_history.append(energy)
@@ -193,6 +203,12 @@ def minimize(
         result.decrement_history.append(decrement)
         result.shifts.append(mu)
         tolerance = options.energy_tol * max(abs(energy), options.energy_scale)
+        if mu > 0.0 and rho2 <= tolerance:
+            # Stationary but not a minimum: only a negative-curvature step can leave it.
+            result.x, result.saddle = x, True
+            result.energy_history.append(energy)
+            result.reason = f"saddle: stationary with {inertia} negative tangent eigenvalues"
+            return result
         if mu == 0.0 and decrement <= tolerance and rho2 <= tolerance:
             # A converged pure Newton step is taken too: it costs nothing more and
             # squares the remaining error.

@@ -22,7 +22,7 @@ MESHES = [(4, 2), (8, 4), (16, 8), (32, 16)]
 
 
 def study_nu_zero() -> list[dict]:
-    """Error of every (t, order, mesh) at nu = 0, where the exact energy is ``B kappa^2 L b / 2``."""
+    """Error of every (t, order, mesh) at nu = 0, where the exact energy is ``B kappa^2 L b/2``."""
     rows = []
     for t in (1e-3, 1e-4):
         for order in (1, 2, 3):

@@ -1,0 +1,56 @@
+"""Stability of a state: the smallest eigenpair of the reduced tangent.
+
+A stationary point is a local minimum only if ``A = T^T K T`` is positive
+definite.  The minimizer certifies this at every converged state from the
+inertia of its factorization (:mod:`annulus.linalg`).  This module supplies
+the *direction* needed to leave a saddle.  Sylvester's law of inertia lets us
+work with the diagonally scaled
+``S = D^-1/2 A D^-1/2`` (unit diagonal, dimensionless spectrum) instead.  Its
+smallest eigenvalue is found by shift-invert Lanczos (ARPACK) about
+``sigma = -0.01``: ``(S - sigma I)^-1`` is positive definite when ``S`` is, and
+the eigenvalue nearest ``sigma`` is the smallest one whenever ``lambda_min > -0.02``
+or no positive eigenvalue lies closer to ``sigma`` than it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .linalg import factorize
+
+#: Scaled eigenvalues below this are taken as negative (round-off of S is ~1e-13).
+NEGATIVE_TOL = -1e-9
+
+
+@dataclass
+class Stability:
+    """Smallest scaled eigenvalue and its eigenvector in reduced unknowns."""
+
+    eigenvalue: float
+    vector: np.ndarray
+
+    @property
+    def stable(self) -> bool:
+        """True when the state is a local minimum (no negative eigenvalue)."""
+        return self.eigenvalue >= NEGATIVE_TOL
+
+
+def smallest_eigenpair(A: sp.spmatrix, sigma: float = -0.01) -> Stability:
+    """Smallest eigenvalue of the diagonally scaled ``A`` with its (unscaled) direction."""
+    scale = 1.0 / np.sqrt(np.maximum(np.abs(A.diagonal()), np.finfo(float).tiny))
+    D = sp.diags(scale)
+    S = (D @ A @ D).tocsc()
+    n = S.shape[0]
+    rng = np.random.default_rng(0)
+    factor = factorize(S - sigma * sp.identity(n, format="csc"))
+    if factor is None:
+        raise ValueError("shifted tangent is singular; choose another sigma")
+    inverse = spla.LinearOperator(S.shape, matvec=factor.solve, dtype=float)
+    values, vectors = spla.eigsh(
+        S, k=1, sigma=sigma, which="LM", OPinv=inverse, v0=rng.standard_normal(n)
+    )
+    return Stability(float(values[0]), scale * vectors[:, 0])

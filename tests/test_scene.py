@@ -1,0 +1,99 @@
+"""Inner-Lamé scene: boundary conditions, stress-free imperfection, scene input, a short path."""
+
+import numpy as np
+import pytest
+
+from annulus.continuation import PathOptions, follow, tangent_predictor
+from annulus.scene import InnerLame, Scene, load_scene
+from annulus.solver import NewtonOptions, minimize
+
+SMALL = dict(w=0.5, t=5e-3, n_r=3, n_theta=48, imperfection="mode 6", amplitude=0.5)
+
+
+def _nodal(setup, x):
+    u, w = setup.space.split(x)
+    ub = setup.space.membrane_basis
+    nodal_w = w[setup.space.bending_basis.nodal_dofs[0]]
+    return np.array([u[ub.nodal_dofs[c]] for c in range(2)]), nodal_w
+
+
+def test_imperfection_is_stress_free():
+    setup = InnerLame(Scene(**SMALL))
+    x = setup.space.join(np.zeros(setup.space.n_u), setup.w0)
+    assert np.abs(setup.w0).max() > 0
+    assert abs(setup.problem.energy(x)) < 1e-20
+
+
+def test_inner_rim_is_drawn_onto_the_cylinder_without_azimuthal_motion():
+    setup = InnerLame(Scene(**SMALL))
+    delta = 1e-3
+    old, new = setup.constraint(0.0), setup.constraint(delta)
+    x0 = np.zeros(setup.space.size)
+    result = minimize(setup.problem, tangent_predictor(setup.problem, x0, old, new), new,
+                      NewtonOptions(energy_scale=1e-6 * setup.scene.material.B, max_iterations=100))
+    assert result.converged
+    u, w = _nodal(setup, result.x)
+    rim = setup.ring(0)
+    p = setup.mesh.p[:, rim] + u[:, rim]
+    assert np.allclose(np.hypot(*p), 1.0 - delta, atol=1e-12)
+    theta0 = np.arctan2(*setup.mesh.p[::-1, rim])
+    assert np.allclose(np.arctan2(p[1], p[0]), theta0, atol=1e-12)
+    assert abs(w[rim].mean()) < 1e-12  # the zero-mean condition that removes vertical translation
+
+
+def test_short_path_is_stable_increasing_and_below_the_flat_state():
+    scene = Scene(**SMALL)
+    setup = InnerLame(scene)
+    newton = NewtonOptions(energy_scale=1e-6 * scene.material.B)
+    steps = follow(setup.problem, setup.constraint, 0.004, np.zeros(setup.space.size),
+                   PathOptions(first_step=5e-4, max_step=1e-3, escape_amplitude=scene.t), newton)
+    energies = [s.solve.energy for s in steps]
+    assert all(s.stable for s in steps)
+    assert np.all(np.diff(energies) > 0)
+    # The flat (Lame) branch: w = 0 with the membrane at its exact minimum, a saddle here.
+    flat = InnerLame(Scene(**{**SMALL, "imperfection": "none"}))
+    constraint = flat.constraint(0.004)
+    columns, eta = flat.problem.relax(constraint.g, constraint)
+    y = np.zeros(constraint.T.shape[1])
+    y[columns] = eta
+    flat_energy = flat.problem.energy(constraint.expand(y))
+    assert energies[-1] < flat_energy
+    _, w = _nodal(setup, steps[-1].x)
+    w0 = setup.w0[setup.space.bending_basis.nodal_dofs[0]]
+    assert np.abs(w).max() > 10 * np.abs(w0).max()  # wrinkles grew from the imperfection
+
+
+@pytest.mark.parametrize(
+    "overrides, needle",
+    [
+        ({"t": 0.0}, "t (thickness)"),
+        ({"t": 2.0}, "t (thickness)"),
+        ({"w": -1.0}, "w (width)"),
+        ({"nu": 0.5}, "nu"),
+        ({"E": 0.0}, "E"),
+        ({"delta_max": 1.0}, "delta_max"),
+        ({"delta_max": 0.0}, "delta_max"),
+        ({"imperfection": "mode 2.5"}, "integer"),
+        ({"imperfection": "wavy"}, "imperfection"),
+        ({"imperfection": "mode 40", "n_theta": 96}, "elements per wavelength"),
+        ({"amplitude": float("nan")}, "finite"),
+        ({"colour": "red"}, "unknown scene keys"),
+    ],
+)
+def test_bad_scene_values_raise_one_clear_error(overrides, needle):
+    with pytest.raises(ValueError, match=None) as info:
+        load_scene(None, overrides)
+    assert needle in str(info.value)
+
+
+def test_bad_scene_files(tmp_path):
+    with pytest.raises(ValueError, match="does not exist"):
+        load_scene(tmp_path / "missing.toml")
+    broken = tmp_path / "broken.toml"
+    broken.write_text('w = 1.0\nt = "unterminated\n')
+    with pytest.raises(ValueError, match="not valid TOML"):
+        load_scene(broken)
+    good = tmp_path / "good.toml"
+    good.write_text("w = 0.5\nn_theta = 96\n")
+    scene = load_scene(good, {"t": 1e-3})
+    assert (scene.w, scene.n_theta, scene.t) == (0.5, 96, 1e-3)
