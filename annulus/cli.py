@@ -78,6 +78,64 @@ def _model(args: argparse.Namespace) -> int:
     return 0
 
 
+_RUN_FLAGS = {
+    "w": float, "t": float, "E": float, "nu": float, "delta_max": float,
+    "imperfection": str, "amplitude": float, "seed": int, "n_r": int, "n_theta": int,
+}
+
+
+def _run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .scene import load_scene
+    from .simulation import run_scene
+
+    overrides = {key: getattr(args, key) for key in _RUN_FLAGS}
+    try:
+        scene = load_scene(args.scene, overrides)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    folder = Path(args.out)
+    if (folder / "result.json").exists() and not args.overwrite:
+        raise UsageError(f"output folder {folder} holds another run; pass --overwrite")
+    if folder.exists() and not folder.is_dir():
+        raise UsageError(f"output path {folder} exists and is not a folder")
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+
+        bar = tqdm(total=scene.delta_max, unit="Delta", bar_format=(
+            "{l_bar}{bar}| Delta {n:.4f}/{total:.3f} [{elapsed}<{remaining}{postfix}]"))
+
+    def progress(step, measured):
+        if bar is not None:
+            bar.update(step.load - bar.n)
+            bar.set_postfix(step=len(seen) + 1, newton=step.solve.iterations,
+                            E=f"{step.solve.energy:.3e}", m=measured["m"])
+        seen.append(step)
+
+    seen: list = []
+    try:
+        record = run_scene(scene, folder, overwrite=args.overwrite, progress=progress)
+    except KeyboardInterrupt:
+        if bar is not None:
+            bar.close()
+        print(f"annulus: interrupted; {len(seen)} accepted steps are saved in {folder}",
+              file=sys.stderr)
+        return 130
+    if bar is not None:
+        bar.close()
+    if record["status"] != "complete":
+        print(f"annulus: run failed: {record['reason']} (results so far in {folder})",
+              file=sys.stderr)
+        return 1
+    last = record["steps"][-1]
+    print(f"{folder}: {len(record['steps'])} steps, Delta = {last['delta']:.4g}, m = {last['m']}, "
+          f"alpha_in = {last['alpha_in']:.4f}, alpha_out = {last['alpha_out']:.4f} rad, "
+          f"energy = {last['energy_total']:.4e} J, wall {record['timing']['wall_s']:.1f} s")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``annulus`` command."""
     from .material import PAPER_POISSON_RATIO, PAPER_YOUNG_MODULUS
@@ -105,6 +163,16 @@ def build_parser() -> argparse.ArgumentParser:
     predict.add_argument("--json", action="store_true", help="print one JSON object")
     predict.add_argument("--surface", default=None, help="write the 3-D surface (e.g. out.vtu)")
     predict.set_defaults(handler=_model)
+
+    run = commands.add_parser("run", help="run an inner-Lame scene (default: the packaged one)")
+    run.add_argument("scene", nargs="?", default=None, help="scene file (TOML)")
+    for key, kind in _RUN_FLAGS.items():
+        flag = "--" + key.replace("_", "-")
+        run.add_argument(flag, dest=key, type=_finite if kind is float else kind, default=None)
+    run.add_argument("--out", default="runs/default", help="result folder")
+    run.add_argument("--overwrite", action="store_true", help="replace a previous run in --out")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.set_defaults(handler=_run)
     return parser
 
 

@@ -183,6 +183,10 @@ class InnerLame:
         self._inner_u = {c: ub.get_dofs(inner).all(f"u^{c + 1}") for c in range(2)}
         self._inner_w = self.space.w_dofs(wb.get_dofs(inner).all("u"))
 
+    def reference_state(self) -> np.ndarray:
+        """The stress-free start: ``u = 0`` and ``w = w0``."""
+        return self.space.join(np.zeros(self.space.n_u), self.w0)
+
     def ring(self, j: int) -> np.ndarray:
         """Node indices of ring ``j`` (0: inner rim, n_r: outer rim), by increasing theta."""
         n = self.scene.n_theta

@@ -126,10 +126,12 @@ class SolveResult:
 
 
 def _descent_direction(
-    A: sp.csr_matrix, r: np.ndarray, options: NewtonOptions
+    A: sp.csr_matrix, r: np.ndarray, options: NewtonOptions, last_shift: float
 ) -> tuple[np.ndarray | None, float, int]:
     """Newton direction, or a Levenberg–Marquardt direction where ``A`` is not positive definite.
 
+    The first shift tried is a tenth of the last one that worked (``last_shift``), so a
+    run of indefinite tangents does not repeat the whole ladder of factorizations.
     Returns the direction (None on failure), the shift used and the number of negative
     pivots (= negative eigenvalues) of the unshifted ``A``; -1 if ``A`` is singular.
     """
@@ -146,7 +148,7 @@ def _descent_direction(
             d = factor.solve(-r)
             if np.all(np.isfinite(d)) and r @ d < 0.0:
                 return d, mu, inertia
-        mu = 1e-8 if attempt == 0 else 10.0 * mu
+        mu = max(1e-8, 0.1 * last_shift) if attempt == 0 else 10.0 * mu
     return None, mu, inertia
 
 
@@ -179,6 +181,7 @@ def minimize(
     x = constraint.expand(y)
     result = SolveResult(x=x, converged=False, iterations=0, reason="")
     energy = problem.energy(x)
+    last_shift = 0.0
     for _ in range(options.max_iterations):
         tic = time.perf_counter()
         R, K = problem.linearize(x)
@@ -190,7 +193,8 @@ def minimize(
         diag = np.abs(A.diagonal())
         rho2 = float(np.sum(r**2 / np.where(diag > 0.0, diag, 1.0)))
         tic = time.perf_counter()
-        d, mu, inertia = _descent_direction(A, r, options)
+        d, mu, inertia = _descent_direction(A, r, options, last_shift)
+        last_shift = mu
         result.negative_eigenvalues = inertia
         result.timing["solve"] += time.perf_counter() - tic
         result.iterations += 1

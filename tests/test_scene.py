@@ -19,7 +19,7 @@ def _nodal(setup, x):
 
 def test_imperfection_is_stress_free():
     setup = InnerLame(Scene(**SMALL))
-    x = setup.space.join(np.zeros(setup.space.n_u), setup.w0)
+    x = setup.reference_state()
     assert np.abs(setup.w0).max() > 0
     assert abs(setup.problem.energy(x)) < 1e-20
 
@@ -28,7 +28,7 @@ def test_inner_rim_is_drawn_onto_the_cylinder_without_azimuthal_motion():
     setup = InnerLame(Scene(**SMALL))
     delta = 1e-3
     old, new = setup.constraint(0.0), setup.constraint(delta)
-    x0 = np.zeros(setup.space.size)
+    x0 = setup.reference_state()
     result = minimize(setup.problem, tangent_predictor(setup.problem, x0, old, new), new,
                       NewtonOptions(energy_scale=1e-6 * setup.scene.material.B, max_iterations=100))
     assert result.converged
@@ -45,7 +45,7 @@ def test_short_path_is_stable_increasing_and_below_the_flat_state():
     scene = Scene(**SMALL)
     setup = InnerLame(scene)
     newton = NewtonOptions(energy_scale=1e-6 * scene.material.B)
-    steps = follow(setup.problem, setup.constraint, 0.004, np.zeros(setup.space.size),
+    steps = follow(setup.problem, setup.constraint, 0.004, setup.reference_state(),
                    PathOptions(first_step=5e-4, max_step=1e-3, escape_amplitude=scene.t), newton)
     energies = [s.solve.energy for s in steps]
     assert all(s.stable for s in steps)

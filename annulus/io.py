@@ -1,0 +1,89 @@
+"""Run folders: atomic writes of ``result.json``, states (``.npz``) and fields (``.vtu``).
+
+Every file is written to a temporary name in the same folder and renamed into
+place (``os.replace`` is atomic on POSIX), so a reader never sees a half-written
+file: after a crash the folder holds the last complete record.  ``result.json``
+carries a ``status`` (``running``, ``complete``, ``failed``, ``interrupted``), so
+an unfinished run never looks complete.  The schema is in ``docs/results.md``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+#: Version of the ``result.json`` layout (``docs/results.md``).
+SCHEMA = "annulus.result/1"
+
+
+def _atomic_write(path: Path, write) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            write(handle)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_json(path: Path, record: dict) -> None:
+    """Write ``record`` as JSON atomically (NaN is written as null)."""
+    text = json.dumps(_jsonable(record), indent=1, allow_nan=False)
+    _atomic_write(Path(path), lambda handle: handle.write(text.encode()))
+
+
+def write_npz(path: Path, **arrays: np.ndarray) -> None:
+    """Write arrays to an ``.npz`` file atomically."""
+    _atomic_write(Path(path), lambda handle: np.savez(handle, **arrays))
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
+
+
+def prepare_folder(path: Path, overwrite: bool) -> Path:
+    """Create the run folder; refuse one that holds another run unless ``overwrite``.
+
+    Raises
+    ------
+    ValueError
+        If ``path`` is a file, or holds a ``result.json`` and ``overwrite`` is False.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"output path {path} exists and is not a folder")
+    if (path / "result.json").exists() and not overwrite:
+        raise ValueError(f"output folder {path} holds another run; pass --overwrite to replace it")
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def write_vtu(path: Path, points: np.ndarray, triangles: np.ndarray, **data) -> None:
+    """Write a triangle mesh with point and cell data through meshio, atomically.
+
+    ``data`` entries named ``cell_*`` are cell data (the prefix is dropped), others point data.
+    """
+    import meshio
+
+    cells = {k[5:]: [np.asarray(v)] for k, v in data.items() if k.startswith("cell_")}
+    point_data = {k: np.asarray(v) for k, v in data.items() if not k.startswith("cell_")}
+    mesh = meshio.Mesh(points.T, [("triangle", triangles.T)], point_data=point_data,
+                       cell_data=cells)
+    tmp = Path(path).with_name(f".{Path(path).name}.tmp.vtu")
+    mesh.write(tmp)
+    os.replace(tmp, path)

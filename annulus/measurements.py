@@ -1,0 +1,116 @@
+"""Measure a state of the inner-Lamé scene: every observable of one load step.
+
+This module turns a state vector into the ring profiles and element energies that
+the pure-array functions of :mod:`annulus.observables` work on, and collects the
+cone-triangle predictions of :mod:`model` for the measured wavenumber.
+Definitions are in ``docs/observables.md``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import model
+
+from . import observables as obs
+from .scene import InnerLame
+
+
+def nodal_fields(setup: InnerLame, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Displacement ``(2, n_nodes)`` and deflection ``(n_nodes,)`` at the mesh vertices."""
+    u, w = setup.space.split(x)
+    ub = setup.space.membrane_basis
+    nodal_w = w[setup.space.bending_basis.nodal_dofs[0]]
+    return np.array([u[ub.nodal_dofs[c]] for c in range(2)]), nodal_w
+
+
+def deformed_points(setup: InnerLame, x: np.ndarray) -> np.ndarray:
+    """Deformed vertex positions ``(3, n_nodes)``: ``(X + u, w)``."""
+    u, w = nodal_fields(setup, x)
+    return np.vstack([setup.mesh.p + u, w])
+
+
+def element_rings(setup: InnerLame) -> np.ndarray:
+    """Radial ring index (0 at the inner rim) of every element, from its centroid radius."""
+    centroid = setup.mesh.p[:, setup.mesh.t].mean(axis=1)
+    return np.searchsorted(setup.radii, np.hypot(*centroid)) - 1
+
+
+def _slope(points: np.ndarray) -> obs.SlopeAngles | None:
+    s, length = obs.projected_arclength(points[0], points[1])
+    try:
+        return obs.slope_angles(s, points[2], length)
+    except ValueError:
+        return None
+
+
+def measure(setup: InnerLame, x: np.ndarray, delta: float) -> dict:
+    """All observables of state ``x`` at contraction ``delta`` (SI units, angles in radians).
+
+    Returns
+    -------
+    dict
+        ``m``, ``m_mid``, ``m_fourier``, ``alpha_in``/``alpha_out`` (mean) with ``_std``,
+        ``radial_strain``, ``strain_theta_outer``, ``kappa_sq_outer`` (``int kappa^2 ds`` on the
+        outer rim), ``energy`` (``bending``, ``stretching`` and their ``_outer`` parts for
+        ``r - 1 >= w/4``), ``ring_energy`` (per element ring), ``height_mid`` and ``model``
+        (predictions for the measured ``m``, or None where the model does not apply).
+    """
+    scene = setup.scene
+    points = deformed_points(setup, x)
+    n_r = scene.n_r
+    inner, mid, outer = (points[:, setup.ring(j)] for j in (0, n_r // 2, n_r))
+    theta = np.linspace(0.0, 2 * np.pi, scene.n_theta, endpoint=False)
+    m = obs.sign_change_wavenumber(outer[2])
+    slope_in, slope_out = _slope(inner), _slope(outer)
+    _, length_outer = obs.projected_arclength(outer[0], outer[1])
+    near_outer = setup.ring(n_r - 1)
+    ring_of = element_rings(setup)
+    energies = setup.problem.element_energies(x)
+    outer_region = setup.radii[ring_of] - 1.0 >= scene.w / 4 - 1e-12
+    kappa_sq = obs.curvature_squared_integral(outer)
+    record = {
+        "delta": float(delta),
+        "m": int(m),
+        "m_mid": int(obs.sign_change_wavenumber(mid[2])),
+        "m_fourier": int(obs.fourier_wavenumber(theta, outer[2], kmax=scene.n_theta // 3)),
+        "alpha_in": slope_in.mean if slope_in else math.nan,
+        "alpha_in_std": slope_in.std if slope_in else math.nan,
+        "alpha_out": slope_out.mean if slope_out else math.nan,
+        "alpha_out_std": slope_out.std if slope_out else math.nan,
+        "radial_strain": float(
+            obs.apparent_radial_strain(length_outer, 1 + scene.w, delta, scene.w)
+        ),
+        "strain_theta_outer": obs.material_length_strain(
+            setup.mesh.p[:, near_outer], points[:, near_outer]
+        ),
+        "kappa_sq_outer": kappa_sq,
+        "energy": {
+            "bending": float(energies["bending"].sum()),
+            "stretching": float(energies["stretching"].sum()),
+            "bending_outer": float(energies["bending"][outer_region].sum()),
+            "stretching_outer": float(energies["stretching"][outer_region].sum()),
+        },
+        "ring_energy": (
+            obs.ring_sums(energies["bending"] + energies["stretching"], ring_of, n_r).tolist()
+        ),
+        "height_mid": mid[2].tolist(),
+        "model": _model(scene, delta, m, kappa_sq),
+    }
+    return record
+
+
+def _model(scene, delta: float, m: int, kappa_sq: float) -> dict | None:
+    """Cone-triangle predictions for the measured ``m``; None outside the construction's domain."""
+    if delta <= 0.0 or m < 2:
+        return None
+    try:
+        predicted = model.predictions(delta, scene.w, m, t=scene.t, E=scene.E, nu=scene.nu)
+        predicted["U_kappa_measured"] = float(
+            model.curvature_energy(kappa_sq, scene.w, scene.material.B)
+        )
+    except ValueError:
+        return None
+    return predicted
