@@ -57,18 +57,19 @@ def measure(setup: InnerLame, x: np.ndarray, delta: float) -> dict:
         outer rim), ``energy`` (``bending``, ``stretching`` and their ``_outer`` parts for
         ``r - 1 >= w/4``), ``ring_energy`` (per element ring), ``height_mid`` and ``model``
         (predictions for the measured ``m``, or None where the model does not apply).
+        Rings of a sector are completed by rotation and energies scaled to the full annulus.
     """
     scene = setup.scene
     points = deformed_points(setup, x)
     n_r = scene.n_r
-    inner, mid, outer = (points[:, setup.ring(j)] for j in (0, n_r // 2, n_r))
+    inner, mid, outer = (setup.full_ring(points, j) for j in (0, n_r // 2, n_r))
     theta = np.linspace(0.0, 2 * np.pi, scene.n_theta, endpoint=False)
     m = obs.sign_change_wavenumber(outer[2])
     slope_in, slope_out = _slope(inner), _slope(outer)
     _, length_outer = obs.projected_arclength(outer[0], outer[1])
-    near_outer = setup.ring(n_r - 1)
     ring_of = element_rings(setup)
-    energies = setup.problem.element_energies(x)
+    # A sector holds 1/copies of the annulus: report energies for the full annulus.
+    energies = {k: setup.copies * v for k, v in setup.problem.element_energies(x).items()}
     outer_region = setup.radii[ring_of] - 1.0 >= scene.w / 4 - 1e-12
     kappa_sq = obs.curvature_squared_integral(outer)
     record = {
@@ -84,7 +85,7 @@ def measure(setup: InnerLame, x: np.ndarray, delta: float) -> dict:
             obs.apparent_radial_strain(length_outer, 1 + scene.w, delta, scene.w)
         ),
         "strain_theta_outer": obs.material_length_strain(
-            setup.mesh.p[:, near_outer], points[:, near_outer]
+            setup.full_ring(setup.mesh.p, n_r - 1), setup.full_ring(points, n_r - 1)
         ),
         "kappa_sq_outer": kappa_sq,
         "energy": {

@@ -15,8 +15,10 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
+from skfem import BilinearForm, LinearForm, asm
 
 from .constraints import AffineConstraint, Constraints
+from .linalg import factorize
 from .material import Material
 from .mesh import annulus
 from .problem import FvKProblem
@@ -54,6 +56,10 @@ class Scene:
         Lagrange order of the membrane (3: no membrane locking, docs/theory.md).
     first_step, max_step : float
         First and largest contraction increment.
+    sector : int, optional
+        Simulate ``sector`` wavelengths of a ``mode M`` scene with cyclic symmetry
+        (``M`` must be a multiple of it, and ``n_theta`` of ``M / sector``); energies
+        are reported for the full annulus.
     """
 
     w: float = 1.0
@@ -72,6 +78,7 @@ class Scene:
     membrane_order: int = 3
     first_step: float = 1e-4
     max_step: float = 0.02
+    sector: int | None = None
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -95,6 +102,14 @@ class Scene:
         if not 2 <= lo <= hi:
             raise ValueError(f"mode_band must satisfy 2 <= m_lo <= m_hi, got {self.mode_band}")
         mode = self.imposed_mode
+        if self.sector is not None:
+            if mode is None:
+                raise ValueError("sector needs a 'mode M' imperfection: the symmetry is 2 pi / M")
+            if self.sector < 1 or mode % self.sector or self.n_theta % (mode // self.sector):
+                raise ValueError(
+                    f"sector = {self.sector} must divide the mode {mode}, and mode/sector = "
+                    f"{mode / self.sector:g} must divide n_theta = {self.n_theta}"
+                )
         if mode is not None and self.n_theta / mode < MIN_ELEMENTS_PER_WAVELENGTH:
             raise ValueError(
                 f"n_theta = {self.n_theta} gives {self.n_theta / mode:.1f} elements per "
@@ -165,6 +180,12 @@ def load_scene(path: str | Path | None = None, overrides: dict | None = None) ->
 class InnerLame:
     """The discretized scene: mesh, spaces, FvK problem and the boundary conditions at Delta.
 
+    With ``scene.sector = k`` only the sector ``0 <= theta <= Theta = 2 pi k / m`` is
+    meshed and its two cuts are identified (cyclic symmetry): every DOF on the cut
+    ``theta = Theta`` is tied to its image on ``theta = 0``.  Deflections and Morley
+    normal slopes are equal there (up to the sign of the global edge orientation); the
+    in-plane displacements are rotated, ``u(Theta) = R(Theta) u(0)``.
+
     Parameters
     ----------
     scene : Scene
@@ -173,35 +194,120 @@ class InnerLame:
 
     def __init__(self, scene: Scene) -> None:
         self.scene = scene
-        self.mesh = annulus(scene.w, scene.n_r, scene.n_theta, scene.grading)
+        self.copies = 1 if scene.sector is None else scene.imposed_mode // scene.sector
+        self.angle = 2 * np.pi / self.copies
+        self.columns = scene.n_theta // self.copies
+        self.mesh = annulus(scene.w, scene.n_r, self.columns, scene.grading,
+                            sector=None if self.copies == 1 else self.angle)
         self.space = FvKSpace(self.mesh, scene.membrane_order)
         self.radii = np.unique(np.round(np.hypot(*self.mesh.p), 12))
-        self.w0 = self.space.project_w(lambda p: imperfection_field(scene, p))
-        self.problem = FvKProblem(self.space, scene.material, w0=self.w0)
         ub, wb = self.space.membrane_basis, self.space.bending_basis
         inner = self.mesh.facets_satisfying(lambda p: np.hypot(p[0], p[1]) < 1.0 + 1e-9)
         self._inner_u = {c: ub.get_dofs(inner).all(f"u^{c + 1}") for c in range(2)}
-        self._inner_w = self.space.w_dofs(wb.get_dofs(inner).all("u"))
+        inner_w = wb.get_dofs(inner).all("u")
+        self._ties = [] if self.copies == 1 else self._cyclic_ties()
+        self.w0 = self._project_periodic(lambda p: imperfection_field(scene, p))
+        self.problem = FvKProblem(self.space, scene.material, w0=self.w0)
+        slaves = {slave for slave, _, _ in self._ties}
+        masters = {int(m) for _, ms, _ in self._ties for m in ms}
+        # zero_mean eliminates the first DOF of the set, which must not be a tie's master.
+        rim = [int(d) for d in self.space.w_dofs(inner_w) if d not in slaves]
+        self._inner_w = np.array(sorted(rim, key=lambda d: d in masters))
+
+    def _cyclic_ties(self) -> list[tuple[int, np.ndarray, np.ndarray]]:
+        """``(slave, masters, coefficients)`` identifying the cut ``theta = Theta`` with ``0``."""
+        mesh, space, angle = self.mesh, self.space, self.angle
+        ub, wb = space.membrane_basis, space.bending_basis
+        on_first = mesh.facets_satisfying(lambda p: np.abs(p[1]) < 1e-10)
+        on_second = mesh.facets_satisfying(
+            lambda p: np.abs(-np.sin(angle) * p[0] + np.cos(angle) * p[1]) < 1e-10
+        )
+
+        def by_radius(dofs, locations):
+            return {round(float(np.hypot(*locations[:, d])), 9): d for d in dofs}
+
+        ties = []
+        c, s = np.cos(angle), np.sin(angle)
+        masters = [by_radius(ub.get_dofs(on_first).all(f"u^{k + 1}"), ub.doflocs) for k in range(2)]
+        rotation = np.array([[c, -s], [s, c]])
+        for k in range(2):
+            for radius, slave in by_radius(ub.get_dofs(on_second).all(f"u^{k + 1}"),
+                                           ub.doflocs).items():
+                ties.append((slave, np.array([masters[0][radius], masters[1][radius]]),
+                             rotation[k]))
+        # Edge-normal DOF signs: a linear function whose normal derivative on the cut is +1.
+        sign_first = space.project_w(lambda p: p[1])
+        sign_second = space.project_w(lambda p: -s * p[0] + c * p[1])
+        for name, sign in (("u", False), ("u_n", True)):
+            first = by_radius(wb.get_dofs(on_first).all(name), wb.doflocs)
+            second = by_radius(wb.get_dofs(on_second).all(name), wb.doflocs)
+            for radius, slave in second.items():
+                master = first[radius]
+                factor = np.sign(sign_second[slave] * sign_first[master]) if sign else 1.0
+                ties.append((space.n_u + slave, np.array([space.n_u + master]),
+                             np.array([factor])))
+        return ties
+
+    def _project_periodic(self, fun) -> np.ndarray:
+        """L2 projection onto the bending space restricted by the cyclic ties.
+
+        Projecting a sector without the ties would treat the cuts as boundaries and give
+        a different ``w0`` near them than the full annulus does; within the tied space the
+        projection of an ``m``-periodic function equals the full annulus' projection.
+        """
+        if not self._ties:
+            return self.space.project_w(fun)
+        wb = self.space.bending_basis
+        constraints = Constraints(self.space.size)
+        for slave, masters, coefficients in self._ties:
+            constraints.tie(slave, masters, coefficients)
+        tied = constraints.build()
+        columns = tied.columns_of(slice(self.space.n_u, self.space.size))
+        T_w = tied.T[self.space.n_u :][:, columns]
+        mass = asm(BilinearForm(lambda u, v, _: u * v), wb)
+        load = asm(LinearForm(lambda v, w: fun(w.x) * v), wb)
+        return T_w @ factorize(T_w.T @ mass @ T_w).solve(T_w.T @ load)
 
     def reference_state(self) -> np.ndarray:
         """The stress-free start: ``u = 0`` and ``w = w0``."""
         return self.space.join(np.zeros(self.space.n_u), self.w0)
 
     def ring(self, j: int) -> np.ndarray:
-        """Node indices of ring ``j`` (0: inner rim, n_r: outer rim), by increasing theta."""
-        n = self.scene.n_theta
-        return j * n + np.arange(n)
+        """Node indices of ring ``j`` (0: inner rim, n_r: outer rim), by increasing theta.
+
+        For a sector the node on the second cut is left out (it is the image of the first).
+        """
+        per_ring = self.columns if self.copies == 1 else self.columns + 1
+        return j * per_ring + np.arange(self.columns)
+
+    def full_ring(self, nodal: np.ndarray, j: int) -> np.ndarray:
+        """Ring ``j`` of a nodal point field ``(2 or 3, n_nodes)`` over the full annulus.
+
+        A sector's ring is rotated ``copies - 1`` times about the axis, which is exact for
+        the cyclically symmetric state.
+        """
+        part = nodal[:, self.ring(j)]
+        copies = []
+        for k in range(self.copies):
+            c, s = np.cos(k * self.angle), np.sin(k * self.angle)
+            rotated = part.copy()
+            rotated[0], rotated[1] = c * part[0] - s * part[1], s * part[0] + c * part[1]
+            copies.append(rotated)
+        return np.hstack(copies)
 
     def constraint(self, delta: float) -> AffineConstraint:
         """Inner rim drawn in by ``delta`` onto the cylinder of radius 1 - delta."""
         ub = self.space.membrane_basis
         constraints = Constraints(self.space.size)
-        x, y = ub.doflocs[0, self._inner_u[0]], ub.doflocs[1, self._inner_u[0]]
-        theta = np.arctan2(y, x)
-        constraints.fix(self._inner_u[0], -delta * np.cos(theta))
-        x, y = ub.doflocs[0, self._inner_u[1]], ub.doflocs[1, self._inner_u[1]]
-        theta = np.arctan2(y, x)
-        constraints.fix(self._inner_u[1], -delta * np.sin(theta))
+        fixed = set()
+        for k, trig in ((0, np.cos), (1, np.sin)):
+            dofs = self._inner_u[k]
+            theta = np.arctan2(ub.doflocs[1, dofs], ub.doflocs[0, dofs])
+            constraints.fix(dofs, -delta * trig(theta))
+            fixed.update(int(d) for d in dofs)
+        for slave, masters, coefficients in self._ties:
+            if slave not in fixed:
+                constraints.tie(slave, masters, coefficients)
         constraints.zero_mean(self._inner_w)
         return constraints.build()
 

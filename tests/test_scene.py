@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from annulus.continuation import PathOptions, follow, tangent_predictor
+from annulus.measurements import measure
 from annulus.scene import InnerLame, Scene, load_scene
 from annulus.solver import NewtonOptions, minimize
 
@@ -97,3 +98,44 @@ def test_bad_scene_files(tmp_path):
     good.write_text("w = 0.5\nn_theta = 96\n")
     scene = load_scene(good, {"t": 1e-3})
     assert (scene.w, scene.n_theta, scene.t) == (0.5, 96, 1e-3)
+
+
+@pytest.mark.parametrize("sector", [1, 2])
+def test_sector_run_equals_the_full_annulus(sector):
+    """Cyclic symmetry (issue 5): a k-wavelength sector reproduces the full annulus.
+
+    Same fixed load steps, so the same Newton path: energy and slopes agree to 1e-6 (measured
+    to ~1e-15).
+    """
+    base = dict(SMALL, amplitude=2.0)
+    options = PathOptions(first_step=1e-3, max_step=1e-3, escape_amplitude=base["t"])
+    records = []
+    for k in (None, sector):
+        setup = InnerLame(Scene(**base, sector=k))
+        newton = NewtonOptions(energy_scale=1e-6 * setup.scene.material.B)
+        steps = follow(setup.problem, setup.constraint, 0.003, setup.reference_state(),
+                       options, newton)
+        records.append((measure(setup, steps[-1].x, 0.003), setup.copies * steps[-1].solve.energy,
+                        setup.space.size))
+    (full, energy_full, size_full), (part, energy_part, size_part) = records
+    assert size_part < size_full / 2
+    assert energy_part == pytest.approx(energy_full, rel=1e-6)
+    assert part["energy"]["bending_outer"] == pytest.approx(full["energy"]["bending_outer"],
+                                                            rel=1e-6)
+    assert part["alpha_in"] == pytest.approx(full["alpha_in"], rel=1e-6)
+    assert part["alpha_out"] == pytest.approx(full["alpha_out"], rel=1e-6)
+    assert part["m"] == full["m"] == 6
+
+
+@pytest.mark.parametrize(
+    "overrides, needle",
+    [
+        ({"sector": 1, "imperfection": "random"}, "needs a 'mode M'"),
+        ({"sector": 4, "imperfection": "mode 6"}, "must divide the mode"),
+        ({"sector": 1, "imperfection": "mode 7", "n_theta": 48}, "must divide n_theta"),
+    ],
+)
+def test_bad_sector(overrides, needle):
+    with pytest.raises(ValueError) as info:
+        Scene(**{**SMALL, **overrides})
+    assert needle in str(info.value)
