@@ -1,45 +1,133 @@
-"""Sparse symmetric factorization with inertia, on scipy's SuperLU.
+"""Sparse symmetric factorization with inertia: CHOLMOD when installed, else SuperLU.
 
-The FvK tangent is symmetric.  SuperLU in symmetric mode (minimum degree on
-``A + A^T``, diagonal pivots only) computes ``P^T A P = L U`` with
-``U = D L^T``, so the signs of ``diag(U)`` are the signs of the pivots ``D`` and,
-by Sylvester's law of inertia, the number of negative pivots equals the number
-of negative eigenvalues of ``A``.  One factorization thus gives the Newton step
-and certifies (or refutes) that a converged state is a local minimum.  On the
-annulus tangents it is also about ten times faster and sparser than SuperLU's
-default column ordering (measured in ``docs/performance.md``).
+One factorization of the FvK tangent gives the Newton step and, through its
+inertia, certifies (or refutes) that a converged state is a local minimum: by
+Sylvester's law of inertia the number of negative pivots of ``P^T A P = L D L^T``
+equals the number of negative eigenvalues of ``A``.  Two backends provide it:
 
-Without pivoting the factorization of an indefinite matrix can be inaccurate;
-callers use it for indefinite matrices only to count negative pivots, and
-solve only with matrices whose pivots are all positive.
+``"cholmod"``
+    CHOLMOD through the optional package scikit-sparse.  A supernodal Cholesky
+    ``L L^T`` is tried first; it succeeds exactly when ``A`` is positive
+    definite (zero negative pivots), which is the common case in Newton
+    iterations near a minimum.  When it fails, a simplicial ``L D L^T`` in the
+    same fill-reducing ordering counts the negative entries of ``D``.
+``"superlu"``
+    scipy's SuperLU in symmetric mode (minimum degree on ``A + A^T``, diagonal
+    pivots only), so that ``U = D L^T`` and the signs of ``diag(U)`` are those
+    of ``D``.  Needs nothing beyond scipy.
+
+The default is ``"cholmod"`` when scikit-sparse is importable (it factorizes
+the annulus tangents faster, see ``docs/linear_solvers.md``), else
+``"superlu"``; the environment variable ``ANNULUS_LINEAR_SOLVER``, read at
+import, overrides it.
+
+Neither backend pivots for stability, so the factorization of an indefinite
+matrix can be inaccurate when a pivot is tiny; callers rely on it for
+indefinite matrices mainly to count negative pivots.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import os
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+try:
+    from sksparse.cholmod import CholmodNotPositiveDefiniteError, analyze
+except ImportError:  # scikit-sparse is an optional dependency
+    analyze = None
 
-@dataclass
+BACKENDS = ("cholmod", "superlu")
+ENVIRONMENT_VARIABLE = "ANNULUS_LINEAR_SOLVER"
+
+
+def available_backends() -> tuple[str, ...]:
+    """Names of the backends usable in this environment, fastest first."""
+    return tuple(name for name in BACKENDS if name != "cholmod" or analyze is not None)
+
+
+def _default_backend() -> str:
+    requested = os.environ.get(ENVIRONMENT_VARIABLE, "").strip().lower()
+    if not requested:
+        return available_backends()[0]
+    if requested not in BACKENDS:
+        raise ValueError(f"{ENVIRONMENT_VARIABLE}={requested!r}: expected one of {BACKENDS}")
+    if requested not in available_backends():
+        raise ImportError(
+            f"{ENVIRONMENT_VARIABLE}={requested!r} needs scikit-sparse (pip install "
+            "'annulus[cholmod]', with the system package libsuitesparse-dev)"
+        )
+    return requested
+
+
+DEFAULT_BACKEND = _default_backend()
+
+
+@dataclass(frozen=True)
 class Factorization:
-    """A symmetric-mode SuperLU factorization and its inertia."""
+    """A symmetric factorization of ``A`` and its inertia.
 
-    lu: spla.SuperLU
+    Attributes
+    ----------
+    negative_pivots : int
+        Number of negative pivots, which equals the number of negative
+        eigenvalues of ``A``.
+    backend : str
+        Name of the backend that computed it.
+    """
+
     negative_pivots: int
+    backend: str
+    _solve: Callable[[np.ndarray], np.ndarray] = field(repr=False)
 
     def solve(self, b: np.ndarray) -> np.ndarray:
-        """Solve ``A x = b``."""
-        return self.lu.solve(b)
+        """Solve ``A x = b``.
+
+        Parameters
+        ----------
+        b : ndarray
+            Right-hand side, of shape ``(n,)`` or ``(n, k)``.
+
+        Returns
+        -------
+        ndarray
+            The solution, of the same shape as ``b``.
+        """
+        return self._solve(b)
 
 
-def factorize(A: sp.spmatrix) -> Factorization | None:
-    """Factorize symmetric ``A``; None when it is numerically singular."""
+def factorize(A: sp.spmatrix | sp.sparray, backend: str | None = None) -> Factorization | None:
+    """Factorize symmetric ``A`` and count its negative eigenvalues.
+
+    Parameters
+    ----------
+    A : sparse matrix
+        Symmetric matrix; only its values up to round-off asymmetry matter.
+    backend : {"cholmod", "superlu"}, optional
+        Backend to use; defaults to :data:`DEFAULT_BACKEND`.
+
+    Returns
+    -------
+    Factorization or None
+        None when ``A`` is numerically singular (a zero pivot).
+    """
+    backend = DEFAULT_BACKEND if backend is None else backend
+    if backend not in available_backends():
+        raise ValueError(f"backend {backend!r} is not available; have {available_backends()}")
+    A = sp.csc_matrix(A)
+    if backend == "cholmod":
+        return _factorize_cholmod(A)
+    return _factorize_superlu(A)
+
+
+def _factorize_superlu(A: sp.csc_matrix) -> Factorization | None:
     try:
         lu = spla.splu(
-            sp.csc_matrix(A),
+            A,
             permc_spec="MMD_AT_PLUS_A",
             diag_pivot_thresh=0.0,
             options={"SymmetricMode": True},
@@ -49,4 +137,33 @@ def factorize(A: sp.spmatrix) -> Factorization | None:
     pivots = lu.U.diagonal()
     if not np.all(np.isfinite(pivots)) or np.any(pivots == 0.0):
         return None
-    return Factorization(lu, int(np.count_nonzero(pivots < 0.0)))
+    return Factorization(int(np.count_nonzero(pivots < 0.0)), "superlu", lu.solve)
+
+
+def _factorize_cholmod(A: sp.csc_matrix) -> Factorization | None:
+    symbolic = analyze(A, mode="supernodal")
+    try:
+        symbolic.cholesky_inplace(A)
+    except CholmodNotPositiveDefiniteError:
+        return _factorize_cholmod_ldl(A, symbolic.P())
+    return Factorization(0, "cholmod", symbolic.solve_A)
+
+
+def _factorize_cholmod_ldl(A: sp.csc_matrix, p: np.ndarray) -> Factorization | None:
+    # Reusing the supernodal analysis' ordering saves a second fill-reducing ordering.
+    Ap = sp.csc_matrix(A[p][:, p])
+    try:
+        factor = analyze(Ap, mode="simplicial", ordering_method="natural")
+        factor.cholesky_inplace(Ap)
+    except CholmodNotPositiveDefiniteError:  # LDL^T fails only on a zero pivot
+        return None
+    d = factor.D()
+    if not np.all(np.isfinite(d)) or np.any(d == 0.0):
+        return None
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        x = np.empty_like(b, dtype=float)
+        x[p] = factor.solve_A(b[p])
+        return x
+
+    return Factorization(int(np.count_nonzero(d < 0.0)), "cholmod", solve)

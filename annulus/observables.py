@@ -6,7 +6,7 @@ ring). Every ring function expects the nodes **ordered by increasing reference a
 :math:`\theta_i` and **without a duplicated seam node**: the last node connects back to the
 first, and that closing edge is always included.
 
-Equation, section and figure labels refer to ``/work/shared/paper/faceted-wrinkling.tex``
+Equation, section and figure labels refer to the paper
 (Pal, Pocivavsek & Witten, "Faceted wrinkling by contracting a curved boundary"). Definitions
 and conventions are collected in ``docs/observables.md``.
 """

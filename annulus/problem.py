@@ -2,7 +2,9 @@
 
 State-independent matrices (linear membrane stiffness, bending stiffness) and
 the load vector are assembled once in the constructor; each call to
-:meth:`FvKProblem.linearize` assembles only the three state-dependent blocks.
+:meth:`FvKProblem.linearize` assembles only the three state-dependent blocks,
+by default with the vectorized kernel of :mod:`annulus.assembly` (checked against
+the scikit-fem forms, which remain available as ``assembly="forms"``).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import scipy.sparse as sp
 from skfem import asm
 
 from . import forms
+from .assembly import TangentKernel
 from .constraints import AffineConstraint
 from .kinematics import curvature, membrane_strain
 from .linalg import factorize
@@ -44,6 +47,10 @@ class FvKProblem:
         Stress-free initial deflection (bending DOFs); zero by default.
     pressure : float, optional
         Uniform transverse pressure ``p`` in Pa; its work ``int p w`` is subtracted.
+    assembly : {"kernel", "forms"}
+        How the state-dependent residual and tangent are assembled: the vectorized
+        :class:`annulus.assembly.TangentKernel` (fast, default) or the scikit-fem forms of
+        :mod:`annulus.forms` (the readable reference the kernel is tested against).
     """
 
     def __init__(
@@ -52,7 +59,10 @@ class FvKProblem:
         material: Material,
         w0: np.ndarray | None = None,
         pressure: float = 0.0,
+        assembly: str = "kernel",
     ) -> None:
+        if assembly not in ("kernel", "forms"):
+            raise ValueError(f"assembly must be 'kernel' or 'forms', got {assembly!r}")
         self.space = space
         self.material = material
         self.w0 = np.zeros(space.n_w) if w0 is None else np.asarray(w0, dtype=float)
@@ -63,6 +73,10 @@ class FvKProblem:
         self.K_bending = asm(forms.bending_tangent(material), wb).tocsr()
         self.load = asm(forms.pressure_load, wb, p=float(pressure)) if pressure else np.zeros(wb.N)
         self._membrane_factor: tuple[int, np.ndarray, object] | None = None
+        self._kernel = (
+            TangentKernel(space, material, self.K_membrane, self.K_bending)
+            if assembly == "kernel" else None
+        )
         w0_field = wb.interpolate(self.w0)
         self._grad_w0 = w0_field.grad
         self._hess_w0 = w0_field.hess
@@ -141,18 +155,25 @@ class FvKProblem:
             factor = factorize(T_u.T @ self.K_membrane @ T_u)
             self._membrane_factor = (key, columns, (T_u, factor))
         _, columns, (T_u, factor) = self._membrane_factor
-        r_u = asm(forms.membrane_residual, self.space.membrane_basis, N=self.fields(x).N)
+        r_u = self._state_residual(self.fields(x))[0]
         return columns, factor.solve(-(T_u.T @ r_u))
 
     def _residual(self, x: np.ndarray, f: Fields) -> np.ndarray:
         _, w = self.space.split(x)
-        ub, wb = self.space.membrane_basis, self.space.bending_basis
-        r_u = asm(forms.membrane_residual, ub, N=f.N)
-        r_w = asm(forms.slope_residual, wb, N=f.N, grad_w=f.grad_w)
-        r_w += self.K_bending @ (w - self.w0) - self.load
+        r_u, r_w = self._state_residual(f)
+        r_w = r_w + self.K_bending @ (w - self.w0) - self.load
         return np.concatenate([r_u, r_w])
 
+    def _state_residual(self, f: Fields) -> tuple[np.ndarray, np.ndarray]:
+        if self._kernel is not None:
+            return self._kernel.state_residual(f.grad_w, f.N)
+        ub, wb = self.space.membrane_basis, self.space.bending_basis
+        return (asm(forms.membrane_residual, ub, N=f.N),
+                asm(forms.slope_residual, wb, N=f.N, grad_w=f.grad_w))
+
     def _tangent(self, f: Fields) -> sp.csr_matrix:
+        if self._kernel is not None:
+            return self._kernel.tangent(f.grad_w, f.N)
         ub, wb = self.space.membrane_basis, self.space.bending_basis
         K_uw = asm(forms.coupling_tangent(self.material), wb, ub, grad_w=f.grad_w)
         K_ww = (

@@ -1,7 +1,7 @@
 """Flat construction, triangle tilt and slope angles of the cone-triangle model.
 
 Lengths are in units of the inner radius, angles in radians. Equation labels refer to
-``/work/shared/paper/faceted-wrinkling.tex`` (Pal, Pocivavsek & Witten).
+the paper (Pal, Pocivavsek & Witten, Soft Matter 2024, arXiv:2206.03552).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Tests of the cone-triangle model (``model/``) against the claims of the paper.
 
-Equation and figure labels refer to /work/shared/paper/faceted-wrinkling.tex.
+Equation and figure labels refer to the paper (Pal, Pocivavsek & Witten, arXiv:2206.03552).
 """
 
 from __future__ import annotations

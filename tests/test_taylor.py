@@ -29,15 +29,17 @@ def _rates(remainders):
     return np.log10(remainders[:-1] / remainders[1:])
 
 
-def _problem(rng, order, bending="morley"):
+def _problem(rng, order, bending="morley", assembly="kernel"):
     space = FvKSpace(_irregular_mesh(), order, bending)
     w0 = 0.05 * rng.standard_normal(space.n_w)
-    return FvKProblem(space, Material(E=2.0e5, nu=0.3, t=0.02), w0=w0, pressure=3.0)
+    return FvKProblem(space, Material(E=2.0e5, nu=0.3, t=0.02), w0=w0, pressure=3.0,
+                      assembly=assembly)
 
 
+@pytest.mark.parametrize("assembly", ["kernel", "forms"])
 @pytest.mark.parametrize("order", [1, 2, 3])
-def test_residual_is_energy_gradient(rng, order):
-    problem = _problem(rng, order)
+def test_residual_is_energy_gradient(rng, order, assembly):
+    problem = _problem(rng, order, assembly=assembly)
     x = 0.1 * rng.standard_normal(problem.space.size)
     d = rng.standard_normal(problem.space.size)
     E, R = problem.energy(x), problem.residual(x)
@@ -45,9 +47,10 @@ def test_residual_is_energy_gradient(rng, order):
     assert np.all((_rates(remainders) > 1.9) & (_rates(remainders) < 2.1)), remainders
 
 
+@pytest.mark.parametrize("assembly", ["kernel", "forms"])
 @pytest.mark.parametrize("order", [1, 2, 3])
-def test_tangent_is_residual_jacobian(rng, order):
-    problem = _problem(rng, order)
+def test_tangent_is_residual_jacobian(rng, order, assembly):
+    problem = _problem(rng, order, assembly=assembly)
     x = 0.1 * rng.standard_normal(problem.space.size)
     d = rng.standard_normal(problem.space.size)
     R, K = problem.linearize(x)
@@ -59,7 +62,7 @@ def test_tangent_is_residual_jacobian(rng, order):
 
 
 def test_taylor_with_argyris_bending(rng):
-    problem = _problem(rng, 2, bending="argyris")
+    problem = _problem(rng, 2, bending="argyris", assembly="forms")
     x = 0.1 * rng.standard_normal(problem.space.size)
     d = rng.standard_normal(problem.space.size)
     R, K = problem.linearize(x)
