@@ -23,7 +23,7 @@ extrapolates along the path instead,
     x_pred = x_k + s (x_k - x_{k-1}),   s = (lambda_new - lambda_k) / (lambda_k - lambda_{k-1}),
 
 then puts the prescribed DOFs at their new values and relaxes the membrane.
-:func:`predict` picks the secant predictor when it can.
+:func:`predict` computes both and keeps the one of lower energy.
 """
 
 from __future__ import annotations
@@ -73,10 +73,18 @@ def predict(
     load: float,
     new: AffineConstraint,
 ) -> np.ndarray:
-    """Secant predictor when two converged states exist, tangent predictor otherwise."""
-    if len(states) >= 2:
-        return secant_predictor(problem, states, loads, load, new)
-    return tangent_predictor(problem, states[-1], constraints[-1], new)
+    """The lower-energy of the tangent and (once two states exist) secant predictions.
+
+    The tangent predictor is exact to first order in the load increment when the
+    prescribed values are linear in the load (the inner-Lamé rim, ``u = -Delta e_r``);
+    the secant predictor wins when they are not (the rolled cylinder's ``u_x ~ kappa^2``).
+    Comparing energies picks the right one without knowing which case applies.
+    """
+    tangent = tangent_predictor(problem, states[-1], constraints[-1], new)
+    if len(states) < 2:
+        return tangent
+    secant = secant_predictor(problem, states, loads, load, new)
+    return min((tangent, secant), key=problem.energy)
 
 
 def tangent_predictor(

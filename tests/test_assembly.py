@@ -26,7 +26,8 @@ def jittered_mesh(rng) -> MeshTri:
 
 def random_problem(rng, order: int) -> tuple[FvKSpace, FvKProblem]:
     space = FvKSpace(jittered_mesh(rng), order)
-    return space, FvKProblem(space, MATERIAL, w0=0.05 * rng.standard_normal(space.n_w), assembly="forms")
+    w0 = 0.05 * rng.standard_normal(space.n_w)
+    return space, FvKProblem(space, MATERIAL, w0=w0, assembly="forms")
 
 
 def random_state(rng, space: FvKSpace) -> np.ndarray:
