@@ -54,7 +54,8 @@ def measure(setup: InnerLame, x: np.ndarray, delta: float) -> dict:
     dict
         ``m``, ``m_mid``, ``m_fourier``, ``alpha_in``/``alpha_out`` (mean) with ``_std``,
         ``radial_strain``, ``strain_theta_outer``, ``kappa_sq_outer`` (``int kappa^2 ds`` on the
-        outer rim), ``energy`` (``bending``, ``stretching`` and their ``_outer`` parts for
+        outer rim) and ``kappa_n_sq_outer`` (the same less the projected circle's
+        ``4 pi^2 / L_xy``, an estimate of ``int kappa_N^2 ds``), ``energy`` (``bending``, ``stretching`` and their ``_outer`` parts for
         ``r - 1 >= w/4``), ``ring_energy`` (per element ring), ``height_mid`` and ``model``
         (predictions for the measured ``m``, or None where the model does not apply).
         Rings of a sector are completed by rotation and energies scaled to the full annulus.
@@ -71,7 +72,10 @@ def measure(setup: InnerLame, x: np.ndarray, delta: float) -> dict:
     # A sector holds 1/copies of the annulus: report energies for the full annulus.
     energies = {k: setup.copies * v for k, v in setup.problem.element_energies(x).items()}
     outer_region = setup.radii[ring_of] - 1.0 >= scene.w / 4 - 1e-12
-    kappa_sq = obs.curvature_squared_integral(outer)
+    # The rim's own in-plane (geodesic) curvature is not bending of the sheet: remove the
+    # contribution 4 pi^2 / L_xy of a circle of the projected perimeter, leaving ~int kappa_N^2.
+    kappa_sq_raw = obs.curvature_squared_integral(outer)
+    kappa_sq = kappa_sq_raw - 4 * np.pi**2 / length_outer
     record = {
         "delta": float(delta),
         "m": int(m),
@@ -87,7 +91,8 @@ def measure(setup: InnerLame, x: np.ndarray, delta: float) -> dict:
         "strain_theta_outer": obs.material_length_strain(
             setup.full_ring(setup.mesh.p, n_r - 1), setup.full_ring(points, n_r - 1)
         ),
-        "kappa_sq_outer": kappa_sq,
+        "kappa_sq_outer": kappa_sq_raw,
+        "kappa_n_sq_outer": kappa_sq,
         "energy": {
             "bending": float(energies["bending"].sum()),
             "stretching": float(energies["stretching"].sum()),

@@ -68,7 +68,7 @@ class Scene:
     nu: float = 0.475
     delta_max: float = 0.267
     imperfection: str = "mode 12"
-    amplitude: float = 0.5
+    amplitude: float = 5.0
     seed: int = 0
     mode_band: tuple[int, int] = (2, 40)
     spectral_slope: float = 0.0

@@ -32,7 +32,6 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from annulus import linalg
 
@@ -79,7 +78,8 @@ def cholmod_supernodal(A: sp.csc_matrix):
 def cholmod_ldl(A: sp.csc_matrix):
     """CHOLMOD simplicial ``L D L^T``, inertia from ``D``; fill is ``nnz(L)``."""
     factor = cholesky(A, mode="simplicial")
-    return factor.solve_A, factor.L().nnz, int(np.count_nonzero(factor.D() < 0))
+    L, d = factor.L_D()
+    return factor.solve_A, L.nnz, int(np.count_nonzero(d.diagonal() < 0))
 
 
 def annulus_backend(name: str) -> Candidate:
@@ -195,8 +195,8 @@ def inertia_counts(A: sp.csc_matrix, candidates: dict[str, Candidate]) -> dict[s
 
 
 def principal_submatrix(A: sp.csc_matrix, n: int) -> sp.csc_matrix:
-    """The leading ``n x n`` block of ``A`` in reverse Cuthill–McKee order (a connected patch)."""
-    order = reverse_cuthill_mckee(sp.csr_matrix(A), symmetric_mode=True)[:n]
+    """The principal submatrix on the ``n`` DOFs of smallest diagonal, where ``A`` is indefinite."""
+    order = np.sort(np.argsort(A.diagonal())[:n])
     return sp.csc_matrix(A[order][:, order])
 
 
@@ -255,8 +255,10 @@ def main(argv: list[str] | None = None) -> None:
             )
 
     if pyamg is not None:
-        print("\n| matrix | AMG setup [s] | CG solve [s] | iterations | converged to 1e-10 "
-              "| ‖Ax−b‖/‖b‖ | operator complexity |")
+        print(
+            "\n| matrix | AMG setup [s] | CG solve [s] | iterations | converged to 1e-10 "
+            "| ‖Ax−b‖/‖b‖ | operator complexity |"
+        )
         print("|---|---|---|---|---|---|---|")
         for size, (A, b, _) in data.items():
             m = measure_amg(A, b, args.amg_maxiter)
@@ -272,7 +274,7 @@ def main(argv: list[str] | None = None) -> None:
     small = principal_submatrix(data["small"][2], args.submatrix)
     eigenvalues = np.linalg.eigvalsh(small.toarray())
     cases = {f"indefinite_{size}": K for size, (_, _, K) in data.items()}
-    cases[f"indefinite_small, RCM block {args.submatrix}"] = small
+    cases[f"indefinite_small, block of {args.submatrix} smallest-diagonal DOFs"] = small
     for name, K in cases.items():
         for label, (negative, seconds) in inertia_counts(K, candidates).items():
             print(f"| {name} | {K.shape[0]} | {label} | {negative} | {seconds:.2f} |", flush=True)
