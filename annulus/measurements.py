@@ -56,7 +56,8 @@ def measure(setup: InnerLame, x: np.ndarray, delta: float) -> dict:
         ``radial_strain``, ``strain_theta_outer``, ``kappa_sq_outer`` (``int kappa^2 ds`` on the
         outer rim) and ``kappa_n_sq_outer`` (the same less the projected circle's
         ``4 pi^2 / L_xy``, an estimate of ``int kappa_N^2 ds``), ``energy`` (``bending``,
-        ``stretching`` and their ``_outer`` parts for ``r - 1 >= w/4``), ``ring_energy`` (per element ring), ``height_mid`` and ``model``
+        ``stretching`` and their ``_outer`` parts for ``r - 1 >= w/4``), ``ring_energy``
+        (per element ring), ``height_mid`` and ``model``
         (predictions for the measured ``m``, or None where the model does not apply).
         Rings of a sector are completed by rotation and energies scaled to the full annulus.
     """
