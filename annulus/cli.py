@@ -89,23 +89,36 @@ def _run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .scene import load_scene
-    from .simulation import run_scene
+    from .simulation import load_checkpoint, run_scene
 
     overrides = {key: getattr(args, key) for key in _RUN_FLAGS}
-    try:
-        scene = load_scene(args.scene, overrides)
-    except ValueError as err:
-        raise UsageError(str(err)) from None
-    folder = Path(args.out)
-    if (folder / "result.json").exists() and not args.overwrite:
-        raise UsageError(f"output folder {folder} holds another run; pass --overwrite")
-    if folder.exists() and not folder.is_dir():
-        raise UsageError(f"output path {folder} exists and is not a folder")
+    resume = None
+    if args.resume is not None:
+        given = [key for key, value in overrides.items() if value is not None]
+        if given or args.scene is not None:
+            raise UsageError(f"--resume continues a run with its own inputs; drop {given}")
+        folder = Path(args.resume)
+        try:
+            resume = load_checkpoint(folder)
+            scene = load_scene(None, resume[0]["params"])
+        except ValueError as err:
+            raise UsageError(str(err)) from None
+    else:
+        try:
+            scene = load_scene(args.scene, overrides)
+        except ValueError as err:
+            raise UsageError(str(err)) from None
+        folder = Path(args.out)
+        if folder.exists() and not folder.is_dir():
+            raise UsageError(f"output path {folder} exists and is not a folder")
+        if (folder / "result.json").exists() and not args.overwrite:
+            raise UsageError(f"output folder {folder} holds another run; pass --overwrite")
     bar = None
     if not args.quiet:
         from tqdm import tqdm
 
-        bar = tqdm(total=scene.delta_max, unit="Delta", bar_format=(
+        bar = tqdm(total=scene.delta_max, initial=resume[1].loads[-1] if resume else 0.0,
+                   unit="Delta", bar_format=(
             "{l_bar}{bar}| Delta {n:.4f}/{total:.3f} [{elapsed}<{remaining}{postfix}]"))
 
     def progress(step, measured):
@@ -117,12 +130,13 @@ def _run(args: argparse.Namespace) -> int:
 
     seen: list = []
     try:
-        record = run_scene(scene, folder, overwrite=args.overwrite, progress=progress)
+        record = run_scene(scene, folder, overwrite=args.overwrite, progress=progress,
+                           resume=resume)
     except KeyboardInterrupt:
         if bar is not None:
             bar.close()
-        print(f"annulus: interrupted; {len(seen)} accepted steps are saved in {folder}",
-              file=sys.stderr)
+        print(f"annulus: interrupted; the accepted steps are saved in {folder}; "
+              f"continue with: annulus run --resume {folder}", file=sys.stderr)
         return 130
     if bar is not None:
         bar.close()
@@ -173,6 +187,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", default="runs/default", help="result folder")
     run.add_argument("--overwrite", action="store_true", help="replace a previous run in --out")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--resume", default=None, metavar="DIR",
+                     help="continue an interrupted run from its last accepted step")
     run.set_defaults(handler=_run)
     return parser
 

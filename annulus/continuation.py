@@ -123,6 +123,15 @@ def tangent_predictor(
 
 
 @dataclass
+class PathState:
+    """What the path needs to continue: the last (one or two) states, their loads, the increment."""
+
+    states: list[np.ndarray]
+    loads: list[float]
+    increment: float
+
+
+@dataclass
 class Step:
     """One accepted load step: a converged state with a positive definite tangent.
 
@@ -141,6 +150,7 @@ class Step:
     cutbacks: int = 0
     saddle_escapes: int = 0
     snap: bool = False
+    path: PathState | None = None
 
 
 @dataclass(frozen=True)
@@ -212,6 +222,7 @@ def follow(
     options: PathOptions | None = None,
     newton: NewtonOptions | None = None,
     on_step: Callable[[Step], None] | None = None,
+    start: PathState | None = None,
 ) -> list[Step]:
     """Follow a branch of local minima from load 0 to ``load_max``.
 
@@ -222,6 +233,9 @@ def follow(
     allowed to descend to the next minimum,
     as a slowly loaded sheet snaps; that step is marked ``snap``.
 
+    ``start`` continues a path from a saved :class:`PathState` (``x0`` is then ignored);
+    since the path is deterministic, a resumed run repeats the uninterrupted one exactly.
+
     Raises
     ------
     PathFailure
@@ -230,9 +244,12 @@ def follow(
     options = options or PathOptions()
     newton = newton or NewtonOptions()
     snap_newton = NewtonOptions(**{**newton.__dict__, "max_iterations": options.snap_iterations})
-    states, loads, constraints = [np.asarray(x0, float)], [0.0], [constraint_at(0.0)]
+    if start is None:
+        start = PathState([np.asarray(x0, float)], [0.0], options.first_step)
+    states, loads, increment = list(start.states), list(start.loads), start.increment
+    constraints = [constraint_at(loads[-1])]
     steps: list[Step] = []
-    increment, cutbacks = options.first_step, 0
+    cutbacks = 0
     while loads[-1] < load_max * (1 - 1e-12):
         load = min(loads[-1] + increment, load_max)
         new = constraint_at(load)
@@ -261,15 +278,16 @@ def follow(
                 raise PathFailure(
                     f"no minimum found at load {load:.6g} after the fold: {result.reason}", steps
                 )
-        step = Step(load, result.x, result, cutbacks, escapes, snap or escapes > 0)
-        steps.append(step)
-        if on_step is not None:
-            on_step(step)
         states, loads, constraints = states[-1:] + [result.x], loads[-1:] + [load], [new]
         if snap or escapes:
+            # The predictor must not extrapolate across a jump between branches.
             states, loads = states[-1:], loads[-1:]
-        constraints = [new]
-        cutbacks = 0
         if result.iterations <= options.easy_iterations:
             increment = min(increment * options.grow, options.max_step)
+        path = PathState(list(states), list(loads), increment)
+        step = Step(load, result.x, result, cutbacks, escapes, snap or escapes > 0, path)
+        steps.append(step)
+        cutbacks = 0
+        if on_step is not None:
+            on_step(step)
     return steps

@@ -1,13 +1,14 @@
 """Run an inner-Lamé scene end to end: path following, measurements, results, plots.
 
 :func:`run_scene` is what ``annulus run`` calls.  After every accepted step it
-measures the state and rewrites ``result.json`` (status ``running``) and the state
-file atomically, so an interrupted or failed run keeps everything computed so
-far and says that it is not complete.
+measures the state and rewrites the checkpoint ``state.npz`` and ``result.json``
+(status ``running``) atomically, so an interrupted or failed run keeps everything
+computed so far, says that it is not complete, and can be resumed.
 """
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -15,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from . import io, plots
-from .continuation import PathFailure, PathOptions, Step, follow
+from .continuation import PathFailure, PathOptions, PathState, Step, follow
 from .measurements import deformed_points, measure, nodal_fields
 from .scene import InnerLame, Scene
 from .solver import NewtonOptions
@@ -68,31 +69,86 @@ def save_fields(setup: InnerLame, x: np.ndarray, folder: Path, name: str) -> Non
                  triangles=setup.mesh.t)
 
 
+def _save_checkpoint(folder: Path, record: dict, path: PathState) -> None:
+    """Write the path state together with the record, then the record alone.
+
+    ``state.npz`` is the authoritative checkpoint: it holds the record of every
+    accepted step with the state needed to continue, in one atomic file.  If the
+    process dies between the two writes, ``result.json`` lags one step behind but is
+    itself complete and marked ``running``.
+    """
+    io.write_npz(folder / "state.npz", states=np.array(path.states), loads=np.array(path.loads),
+                 increment=np.array(path.increment), record=np.array(json.dumps(record)))
+    io.write_json(folder / "result.json", record)
+
+
+def load_checkpoint(folder: Path) -> tuple[dict, PathState]:
+    """The record and path state of an interrupted run.
+
+    Raises
+    ------
+    ValueError
+        If ``folder`` holds no readable checkpoint, or the run is already complete.
+    """
+    try:
+        with np.load(Path(folder) / "state.npz") as data:
+            record = json.loads(str(data["record"]))
+            path = PathState(list(data["states"]), [float(v) for v in data["loads"]],
+                             float(data["increment"]))
+    except (OSError, KeyError, ValueError) as err:
+        raise ValueError(f"{folder} holds no readable checkpoint (state.npz): {err}") from None
+    try:
+        status = json.loads((Path(folder) / "result.json").read_text()).get("status")
+    except (OSError, ValueError):
+        status = record.get("status")
+    if status == "complete":
+        raise ValueError(f"the run in {folder} is already complete")
+    return record, path
+
+
 def run_scene(
     scene: Scene,
     folder: Path,
     overwrite: bool = False,
     progress: Callable[[Step, dict], None] | None = None,
+    resume: tuple[dict, PathState] | None = None,
 ) -> dict:
     """Run ``scene`` and write its results into ``folder``.
+
+    Parameters
+    ----------
+    scene : Scene
+        The inputs.
+    folder : Path
+        Result folder; refused if it holds another run, unless ``overwrite`` or ``resume``.
+    progress : callable, optional
+        Called with each accepted step and its measurements.
+    resume : tuple, optional
+        ``load_checkpoint(folder)``: continue that run from its last accepted step.
 
     Returns
     -------
     dict
         The final ``result.json`` record; its ``status`` is ``complete`` or ``failed``.
+        On Ctrl-C the record is saved as ``interrupted`` and KeyboardInterrupt re-raised.
     """
     tic = time.perf_counter()
-    folder = io.prepare_folder(folder, overwrite)
+    folder = io.prepare_folder(folder, overwrite or resume is not None)
     setup = InnerLame(scene)
-    record = {"schema": io.SCHEMA, "status": "running", "reason": "", "params": scene.to_dict(),
-              "steps": [], "snaps": [], "timing": {"wall_s": 0.0}}
+    if resume is None:
+        record = {"schema": io.SCHEMA, "status": "running", "reason": "",
+                  "params": scene.to_dict(), "steps": [], "snaps": [], "timing": {"wall_s": 0.0}}
+        start = None
+    else:
+        record, start = resume
+        record["status"], record["reason"] = "running", ""
+    previous_wall = record["timing"]["wall_s"]
 
     def on_step(step: Step) -> None:
         measured = measure(setup, step.x, step.load)
         record["steps"].append(_step_record(step, measured))
-        record["timing"]["wall_s"] = time.perf_counter() - tic
-        io.write_npz(folder / "state.npz", x=step.x, delta=step.load)
-        io.write_json(folder / "result.json", record)
+        record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
+        _save_checkpoint(folder, record, step.path)
         if progress is not None:
             progress(step, measured)
 
@@ -101,23 +157,23 @@ def run_scene(
     newton = NewtonOptions(energy_scale=1e-6 * scene.material.B)
     try:
         steps = follow(setup.problem, setup.constraint, scene.delta_max,
-                       setup.reference_state(), options, newton, on_step)
+                       setup.reference_state(), options, newton, on_step, start)
         record["status"] = "complete"
-        final = steps[-1].x
+        final = steps[-1].x if steps else start.states[-1]
     except PathFailure as failure:
         record["status"], record["reason"] = "failed", str(failure)
         final = failure.steps[-1].x if failure.steps else None
     except KeyboardInterrupt:
         record["status"] = "interrupted"
-        record["reason"] = "interrupted by the user; the last accepted step is in state.npz"
-        record["timing"]["wall_s"] = time.perf_counter() - tic
+        record["reason"] = f"interrupted; continue with: annulus run --resume {folder}"
+        record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
         io.write_json(folder / "result.json", record)
         raise
     record["snaps"] = _snaps(record["steps"])
     if final is not None:
         save_fields(setup, final, folder, "final")
         _figures(setup, final, record, folder)
-    record["timing"]["wall_s"] = time.perf_counter() - tic
+    record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
     io.write_json(folder / "result.json", record)
     return record
 
