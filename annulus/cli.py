@@ -151,6 +151,21 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bench(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .bench import run_bench, run_stress
+
+    if args.stress:
+        rows = run_stress(Path(args.out), quick=args.quick)
+        failed = [r for r in rows if not all(r.get("checks", {"completes": False}).values())]
+        print(f"{args.out}/stress.md written: {len(rows)} runs, {len(failed)} failed checks")
+        return 0
+    report = run_bench(Path(args.out), quick=args.quick)
+    print(f"{args.out}/report.md written ({report['wall_s']:.0f} s)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``annulus`` command."""
     from .material import PAPER_POISSON_RATIO, PAPER_YOUNG_MODULUS
@@ -190,6 +205,12 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--resume", default=None, metavar="DIR",
                      help="continue an interrupted run from its last accepted step")
     run.set_defaults(handler=_run)
+
+    bench = commands.add_parser("bench", help="benchmarks: run time against error")
+    bench.add_argument("--quick", action="store_true", help="small cases (under 5 minutes)")
+    bench.add_argument("--stress", action="store_true", help="the stress matrix (issue 6)")
+    bench.add_argument("--out", default="bench", help="report folder")
+    bench.set_defaults(handler=_bench)
     return parser
 
 

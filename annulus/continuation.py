@@ -265,7 +265,11 @@ def follow(
             )
             escapes += 1
             if escaped is None:
-                raise PathFailure(f"no descent from the saddle at load {load:.6g}", steps)
+                kind = ("singular tangent: an unconstrained rigid or mechanism mode"
+                        if abs(stability.eigenvalue) < 1e-8 else "no descent from the saddle")
+                raise PathFailure(
+                    f"{kind} at load {load:.6g} (smallest scaled tangent eigenvalue "
+                    f"{stability.eigenvalue:.3e})", steps)
             result = escaped
         if not result.converged:
             if increment > options.min_step:

@@ -66,6 +66,16 @@ def _default_backend() -> str:
 
 DEFAULT_BACKEND = _default_backend()
 
+#: Pivots below this fraction of the largest one count as zero: the matrix is singular.
+#: The physical pivots of the FvK tangent span about ``12 h^2 / t^2`` (bending over
+#: stretching), far above it; a rigid mode left unconstrained gives a round-off pivot.
+SINGULAR_PIVOT = 1e-14
+
+
+def _singular(pivots: np.ndarray) -> bool:
+    scale = np.abs(pivots).max(initial=0.0)
+    return not np.all(np.isfinite(pivots)) or np.any(np.abs(pivots) <= SINGULAR_PIVOT * scale)
+
 
 @dataclass(frozen=True)
 class Factorization:
@@ -113,7 +123,8 @@ def factorize(A: sp.spmatrix | sp.sparray, backend: str | None = None) -> Factor
     Returns
     -------
     Factorization or None
-        None when ``A`` is numerically singular (a zero pivot).
+        None when ``A`` is numerically singular (a pivot below ``SINGULAR_PIVOT`` times
+        the largest).
     """
     backend = DEFAULT_BACKEND if backend is None else backend
     if backend not in available_backends():
@@ -135,7 +146,7 @@ def _factorize_superlu(A: sp.csc_matrix) -> Factorization | None:
     except RuntimeError:
         return None
     pivots = lu.U.diagonal()
-    if not np.all(np.isfinite(pivots)) or np.any(pivots == 0.0):
+    if _singular(pivots):
         return None
     return Factorization(int(np.count_nonzero(pivots < 0.0)), "superlu", lu.solve)
 
@@ -146,6 +157,8 @@ def _factorize_cholmod(A: sp.csc_matrix) -> Factorization | None:
         symbolic.cholesky_inplace(A)
     except CholmodNotPositiveDefiniteError:
         return _factorize_cholmod_ldl(A, symbolic.P())
+    if _singular(symbolic.D()):
+        return None
     return Factorization(0, "cholmod", symbolic.solve_A)
 
 
@@ -158,7 +171,7 @@ def _factorize_cholmod_ldl(A: sp.csc_matrix, p: np.ndarray) -> Factorization | N
     except CholmodNotPositiveDefiniteError:  # LDL^T fails only on a zero pivot
         return None
     d = factor.D()
-    if not np.all(np.isfinite(d)) or np.any(d == 0.0):
+    if _singular(d):
         return None
 
     def solve(b: np.ndarray) -> np.ndarray:

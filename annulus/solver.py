@@ -208,9 +208,14 @@ def minimize(
         result.shifts.append(mu)
         tolerance = options.energy_tol * max(abs(energy), options.energy_scale)
         if mu > 0.0 and rho2 <= tolerance:
-            # Stationary but not a minimum: only a negative-curvature step can leave it.
-            result.x, result.saddle = x, True
+            result.x = x
             result.energy_history.append(energy)
+            if inertia < 0:
+                result.reason = ("singular tangent at a stationary point: a rigid or "
+                                 "mechanism mode is not constrained")
+                return result
+            # Stationary but not a minimum: only a negative-curvature step can leave it.
+            result.saddle = True
             result.reason = f"saddle: stationary with {inertia} negative tangent eigenvalues"
             return result
         if mu == 0.0 and decrement <= tolerance and rho2 <= tolerance:

@@ -1,0 +1,377 @@
+"""``annulus bench``: run time against error, and the stress matrix of issue 6.
+
+Every case runs in its own process so that its peak memory (``ru_maxrss``) is its
+own.  The report (``bench/report.md``, ``bench/report.json`` and plots) gives wall
+time, Newton iterations per accepted step, the time split and peak memory, on this
+machine, with fixed seeds.  Timing is reported, never asserted.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import os
+import platform
+import resource
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+#: The paper's average Abaqus run: about 30 core-hours (SI, FEM simulation details).
+PAPER_CORE_SECONDS = 30 * 3600.0
+#: The representative sample of the paper's Fig. 5.
+REPRESENTATIVE = dict(w=1.0, t=6.67e-4, imperfection="mode 25", amplitude=5.0)
+
+
+def _in_child(function, kwargs: dict, queue) -> None:
+    try:
+        out = function(**kwargs)
+    except Exception as err:  # a failed case is reported, not fatal to the bench
+        out = {"error": f"{type(err).__name__}: {err}"}
+    out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    queue.put(out)
+
+
+def isolated(function, **kwargs) -> dict:
+    """Run ``function(**kwargs)`` in a fresh process; its result plus ``peak_rss_mb``."""
+    context = mp.get_context("fork")
+    queue = context.Queue()
+    process = context.Process(target=_in_child, args=(function, kwargs, queue))
+    process.start()
+    out = queue.get()
+    process.join()
+    return out
+
+
+def cylinder_case(order: int, nx: int, ny: int, t: float) -> dict:
+    """One cylinder solve at nu = 0 (exact energy known)."""
+    from annulus.material import Material
+    from validation.cylinder import CylinderCase, run
+
+    case = CylinderCase(material=Material(nu=0.0, t=t), nx=nx, ny=ny, grading=0.0,
+                        membrane_order=order)
+    out = run(case)
+    iterations = [s.iterations for s in out.solves]
+    return {"order": order, "nx": nx, "ny": ny, "t": t, "wall_s": out.wall_s,
+            "rel_error": abs(out.rel_error), "newton_median": statistics.median(iterations),
+            "assembly_s": sum(s.timing["assembly"] for s in out.solves),
+            "solve_s": sum(s.timing["solve"] for s in out.solves)}
+
+
+def scene_case(delta_max: float, report_at: float | None = None, **scene_kwargs) -> dict:
+    """Follow an inner-Lamé scene; timings, iterations and the energy at ``report_at``."""
+    from annulus.continuation import PathOptions, follow
+    from annulus.measurements import measure
+    from annulus.scene import InnerLame, Scene
+    from annulus.solver import NewtonOptions
+
+    scene = Scene(delta_max=delta_max, **scene_kwargs)
+    tic = time.perf_counter()
+    setup = InnerLame(scene)
+    marks: dict = {}
+    measure_s = [0.0]
+
+    def on_step(step):
+        if report_at is not None and "energy" not in marks and step.load >= report_at - 1e-12:
+            t0 = time.perf_counter()
+            marks.update(measure(setup, step.x, step.load), at=step.load)
+            measure_s[0] += time.perf_counter() - t0
+
+    steps = follow(setup.problem, setup.constraint, delta_max, setup.reference_state(),
+                   PathOptions(first_step=scene.first_step, max_step=scene.max_step,
+                               escape_amplitude=scene.t),
+                   NewtonOptions(energy_scale=1e-6 * scene.material.B), on_step)
+    wall = time.perf_counter() - tic
+    last = measure(setup, steps[-1].x, steps[-1].load)
+    iterations = [s.solve.iterations for s in steps]
+    assembly = sum(s.solve.timing["assembly"] for s in steps)
+    solve = sum(s.solve.timing["solve"] for s in steps)
+    return {
+        "params": {k: v for k, v in scene.to_dict().items() if k in (
+            "w", "t", "imperfection", "amplitude", "n_r", "n_theta", "sector", "delta_max")},
+        "dofs": setup.space.size, "steps": len(steps), "wall_s": wall,
+        "newton_median": statistics.median(iterations), "newton_max": max(iterations),
+        "cutbacks": sum(s.cutbacks for s in steps), "snaps": sum(s.snap for s in steps),
+        "all_stable": all(s.stable for s in steps),
+        "split_s": {"assembly": assembly, "solve": solve, "measure": measure_s[0],
+                    "other": wall - assembly - solve - measure_s[0]},
+        "energy_outer_at": (marks["energy"]["bending_outer"] + marks["energy"]["stretching_outer"])
+        if marks else None,
+        "final": {"delta": steps[-1].load, "m": last["m"], "alpha_in": last["alpha_in"],
+                  "alpha_out": last["alpha_out"], "energy": last["energy"],
+                  "model": {k: (last["model"] or {}).get(k) for k in (
+                      "alpha_in", "alpha_in_fvk", "alpha_out", "U_bend")}},
+    }
+
+
+def _machine() -> dict:
+    return {"platform": platform.platform(), "python": platform.python_version(),
+            "cores": os.cpu_count(), "numpy": np.__version__,
+            "linear_solver": __import__("annulus.linalg", fromlist=["x"]).DEFAULT_BACKEND}
+
+
+def run_bench(out: Path, quick: bool) -> dict:
+    """Run every case and write ``report.json``, ``report.md`` and the plots into ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    tic = time.perf_counter()
+    report: dict = {"machine": _machine(), "quick": quick}
+    meshes = [(4, 2), (8, 4), (16, 8)] if quick else [(4, 2), (8, 4), (16, 8), (32, 16)]
+    report["cylinder"] = [isolated(cylinder_case, order=o, nx=nx, ny=ny, t=t)
+                          for t in ((1e-3,) if quick else (1e-3, 1e-4))
+                          for o in (2, 3) for nx, ny in meshes]
+    resolutions = [8, 12, 16, 24, 32] if quick else [10, 20, 30, 40, 60]
+    report_at = 0.1 if quick else 0.2
+    sector = [isolated(scene_case, delta_max=report_at if quick else 0.267, report_at=report_at,
+                       n_r=n, n_theta=25 * n, sector=1, **REPRESENTATIVE) for n in resolutions]
+    reference = sector[-1].get("energy_outer_at")
+    for case, n in zip(sector, resolutions, strict=True):
+        case["elements_per_wavelength"] = n
+        if reference and case.get("energy_outer_at") and case is not sector[-1]:
+            case["energy_error"] = abs(case["energy_outer_at"] - reference) / reference
+    report["representative_sector"] = {"report_at": report_at, "cases": sector}
+    accurate = [c for c in sector[:-1] if c.get("energy_error", 1.0) <= 0.01]
+    report["one_percent_resolution"] = accurate[0]["elements_per_wavelength"] if accurate else None
+    if not quick:
+        report["representative_full"] = isolated(
+            scene_case, delta_max=0.267, n_r=16, n_theta=400, **REPRESENTATIVE)
+        report["thin_wide_sector"] = isolated(
+            scene_case, delta_max=0.267, w=1.67, t=1.33e-4, imperfection="mode 35",
+            amplitude=5.0, n_r=30, n_theta=35 * 20, sector=1)
+    report["wall_s"] = time.perf_counter() - tic
+    (out / "report.json").write_text(json.dumps(report, indent=1, default=float))
+    (out / "report.md").write_text(markdown(report))
+    _plots(report, out)
+    return report
+
+
+def markdown(report: dict) -> str:
+    """The report as Markdown tables."""
+    m = report["machine"]
+    lines = [f"# annulus bench{' --quick' if report['quick'] else ''}", "",
+             f"Machine: {m['platform']}, {m['cores']} cores, Python {m['python']}, numpy "
+             f"{m['numpy']}, linear solver `{m['linear_solver']}`. Total {report['wall_s']:.0f} s.",
+             "", "## (a) Cylinder rolling, nu = 0: energy error against wall time", "",
+             "| t | order | mesh | rel. error | wall s | Newton median | peak MB |",
+             "|---|---|---|---|---|---|---|"]
+    for c in report["cylinder"]:
+        lines.append(f"| {c['t']:g} | P{c['order']} | {c['nx']}x{c['ny']} | {c['rel_error']:.2e} "
+                     f"| {c['wall_s']:.2f} | {c['newton_median']:g} | {c['peak_rss_mb']:.0f} |")
+    sector = report["representative_sector"]
+    lines += ["", f"## (b) Representative sample (w = 1, t = 6.67e-4, m = 25) as a one-wavelength "
+              f"sector; outer-region energy at Delta = {sector['report_at']}", "",
+              "| elements/wavelength = n_r | DOFs | steps | wall s | Newton median/max | "
+              "assembly / solve / measure / other s | energy error | peak MB |",
+              "|---|---|---|---|---|---|---|---|"]
+    for c in sector["cases"]:
+        if "error" in c:
+            lines.append(f"| {c.get('elements_per_wavelength')} | failed: {c['error']} |")
+            continue
+        split = " / ".join(f"{c['split_s'][k]:.1f}" for k in ("assembly", "solve", "measure",
+                                                               "other"))
+        err = c.get("energy_error")
+        lines.append(f"| {c['elements_per_wavelength']} | {c['dofs']} | {c['steps']} | "
+                     f"{c['wall_s']:.1f} | {c['newton_median']:g}/{c['newton_max']} | {split} | "
+                     f"{'reference' if err is None else f'{err:.2e}'} | {c['peak_rss_mb']:.0f} |")
+    lines += ["", f"Coarsest resolution within 1 % of the finest: "
+              f"{report['one_percent_resolution']} elements per wavelength.", ""]
+    for key, title in (("representative_full", "Representative sample, full annulus"),
+                       ("thin_wide_sector", "Thinnest, widest sheet (t = 1.33e-4, w = 1.67), "
+                                            "m = 35 sector")):
+        c = report.get(key)
+        if not c:
+            continue
+        if "error" in c:
+            lines += [f"## {title}", "", f"failed: {c['error']}", ""]
+            continue
+        ratio = PAPER_CORE_SECONDS / (c["wall_s"] * m["cores"])
+        lines += [f"## {title}", "", f"{c['dofs']} DOFs, {c['steps']} steps, wall "
+                  f"{c['wall_s']:.0f} s, Newton median {c['newton_median']:g}, peak "
+                  f"{c['peak_rss_mb']:.0f} MB; paper's average Abaqus run / this run "
+                  f"(core-seconds, counting {m['cores']} cores) = {ratio:.0f}. Final: "
+                  f"{json.dumps(c['final'], default=float)}", ""]
+    return "\n".join(lines) + "\n"
+
+
+def _plots(report: dict, out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
+    for t in sorted({c["t"] for c in report["cylinder"]}):
+        for order in (2, 3):
+            sel = [c for c in report["cylinder"] if c["t"] == t and c["order"] == order]
+            left.loglog([c["wall_s"] for c in sel], [max(c["rel_error"], 1e-16) for c in sel],
+                        "o-", label=f"P{order}, t={t:g}")
+    left.set_xlabel("wall time (s)")
+    left.set_ylabel("relative energy error")
+    left.set_title("cylinder, nu = 0")
+    left.legend(fontsize=8)
+    cases = [c for c in report["representative_sector"]["cases"] if c.get("energy_error")]
+    right.loglog([c["wall_s"] for c in cases], [c["energy_error"] for c in cases], "s-")
+    for c in cases:
+        right.annotate(str(c["elements_per_wavelength"]), (c["wall_s"], c["energy_error"]))
+    right.axhline(0.01, color="k", ls=":", lw=0.8)
+    right.set_xlabel("wall time (s)")
+    right.set_ylabel("outer-energy error vs finest")
+    right.set_title("representative sample, sector")
+    for ax in (left, right):
+        ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "work_precision.png", dpi=120)
+    plt.close(fig)
+
+
+#: The paper's grid (SI, FEM simulation details).
+THICKNESSES = (2.67e-3, 1.33e-3, 6.67e-4, 2.67e-4, 1.33e-4)
+WIDTHS = (0.2, 0.33, 0.67, 1.0, 1.67)
+
+
+def stress_mode(t: float) -> int:
+    """Wavenumber of a stress run: the paper's range 7..35, log-interpolated in ``t``.
+
+    ``m = 7 (2.67e-3 / t)^(ln 5 / ln 20)`` maps the thickest sheet to 7 and the thinnest
+    (20 times thinner) to 35.  A short full-annulus run per (t, w) would pick m for each
+    sheet, but its m depends on the imperfection (docs/observables.md), so a fixed rule
+    makes the matrix reproducible.
+    """
+    return int(round(7 * (2.67e-3 / t) ** (np.log(5) / np.log(20))))
+
+
+def stress_case(label: str, **kwargs) -> dict:
+    """One stress run with its checks: completes, converged and stable, finite, monotone."""
+    from annulus.continuation import PathFailure, PathOptions, follow
+    from annulus.measurements import measure
+    from annulus.scene import InnerLame, Scene
+    from annulus.solver import NewtonOptions
+
+    tic = time.perf_counter()
+    scene = Scene(**kwargs)
+    setup = InnerLame(scene)
+    try:
+        steps = follow(setup.problem, setup.constraint, scene.delta_max, setup.reference_state(),
+                       PathOptions(first_step=scene.first_step, max_step=scene.max_step,
+                                   escape_amplitude=scene.t),
+                       NewtonOptions(energy_scale=1e-6 * scene.material.B))
+        failure = ""
+    except PathFailure as err:
+        steps, failure = err.steps, str(err)
+    wall = time.perf_counter() - tic
+    row = {"label": label, "params": kwargs, "wall_s": wall, "steps": len(steps),
+           "failure": failure}
+    if not steps:
+        row["checks"] = {"completes": False}
+        return row
+    last = measure(setup, steps[-1].x, steps[-1].load)
+    energies = np.array([s.solve.energy for s in steps])
+    snaps = np.array([s.snap for s in steps])
+    drops = np.flatnonzero(np.diff(energies) < -1e-9 * np.abs(energies[1:]))
+    outer = last["energy"]["bending_outer"] + last["energy"]["stretching_outer"]
+    row.update({
+        "cutbacks": sum(s.cutbacks for s in steps), "snaps": int(snaps.sum()),
+        "newton_total": sum(s.solve.iterations for s in steps),
+        "newton_median": statistics.median(s.solve.iterations for s in steps),
+        "m": last["m"], "energy": float(energies[-1]),
+        "stretching_share_outer": last["energy"]["stretching_outer"] / outer,
+        "alpha_in": last["alpha_in"], "alpha_out": last["alpha_out"],
+        "model": {k: (last["model"] or {}).get(k) for k in ("alpha_in_fvk", "alpha_out")},
+        "checks": {
+            "completes": not failure and abs(steps[-1].load - scene.delta_max) < 1e-12,
+            "converged_and_stable": all(s.stable for s in steps),
+            "finite": bool(np.all([np.all(np.isfinite(s.x)) for s in steps])),
+            "monotone_except_snaps": bool(np.all(snaps[drops + 1])),
+        },
+    })
+    return row
+
+
+def stress_runs(quick: bool) -> list[tuple[str, dict]]:
+    """The stress matrix: the paper's (t, w) grid as sectors, plus edge cases."""
+    runs = []
+    grid_t = THICKNESSES[::2] if quick else THICKNESSES
+    grid_w = WIDTHS[::2] if quick else WIDTHS
+    for t in grid_t:
+        m = stress_mode(t)
+        for w in grid_w:
+            n_r = max(6, int(round(12 * w / (2 * np.pi / m))) // 2)
+            runs.append((f"grid t={t:g} w={w:g} m={m}", dict(
+                w=w, t=t, imperfection=f"mode {m}", amplitude=5.0, n_r=min(n_r, 24),
+                n_theta=12 * m, sector=1, delta_max=0.267)))
+    base = dict(w=1.0, t=6.67e-4, imperfection="mode 25", sector=1, n_theta=25 * 12, n_r=12)
+    runs.append(("coarse mesh (6 per wavelength)", {**base, "n_theta": 150, "n_r": 6,
+                                                    "delta_max": 0.267}))
+    runs.append(("delta_max = 0.4", {**base, "delta_max": 0.4}))
+    for amplitude in (1e-3, 1e-1, 1.0):
+        runs.append((f"amplitude {amplitude:g} t", {**base, "amplitude": amplitude,
+                                                     "delta_max": 0.1}))
+    for seed in (0, 1, 2):
+        runs.append((f"random seed {seed}", dict(w=0.5, t=2.67e-3, imperfection="random",
+                                                 mode_band=(6, 14), amplitude=5.0, seed=seed,
+                                                 n_r=6, n_theta=120, delta_max=0.1)))
+    return runs[:4] + runs[-6:-3] if quick else runs
+
+
+def run_stress(out: Path, quick: bool) -> list[dict]:
+    """Run the stress matrix; write ``stress.md``, ``stress.json`` and the thin-limit plot."""
+    out.mkdir(parents=True, exist_ok=True)
+    rows = [isolated(stress_case, label=label, **kwargs) for label, kwargs in stress_runs(quick)]
+    thin = [isolated(stress_case, label=f"thin limit t={t:g}", w=1.0, t=t,
+                     imperfection="mode 25", amplitude=5.0, sector=1, n_theta=25 * 12, n_r=12,
+                     delta_max=0.2) for t in (THICKNESSES[1:4] if quick else THICKNESSES)]
+    (out / "stress.json").write_text(json.dumps({"runs": rows, "thin_limit": thin}, indent=1,
+                                                default=float))
+    (out / "stress.md").write_text(stress_markdown(rows, thin))
+    _thin_plot(thin, out / "thin_limit.png")
+    return rows
+
+
+def stress_markdown(rows: list[dict], thin: list[dict]) -> str:
+    """The stress report: one row per run, its checks, and the failures."""
+    lines = ["# annulus bench --stress", "", f"Machine: {_machine()['platform']}.", "",
+             "| run | steps | cutbacks | snaps | Newton (median) | wall s | m | energy J | "
+             "stretching share (outer) | alpha_in (FvK model) | alpha_out (model) | checks |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    failures = []
+    for r in rows + thin:
+        checks = r.get("checks", {})
+        ok = bool(checks) and all(checks.values())
+        if not ok:
+            failures.append(r)
+        if "error" in r or "m" not in r:
+            lines.append(f"| {r.get('label')} | {r.get('steps', 0)} | | | | "
+                         f"{r.get('wall_s', 0):.0f} | | | | | | FAIL: "
+                         f"{r.get('error') or r.get('failure')} |")
+            continue
+        model = r["model"]
+        fmt = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
+        lines.append(
+            f"| {r['label']} | {r['steps']} | {r['cutbacks']} | {r['snaps']} | "
+            f"{r['newton_total']} ({r['newton_median']:g}) | {r['wall_s']:.0f} | {r['m']} | "
+            f"{r['energy']:.3e} | {r['stretching_share_outer']:.2e} | {r['alpha_in']:.3f} "
+            f"({fmt(model['alpha_in_fvk'])}) | {r['alpha_out']:.3f} ({fmt(model['alpha_out'])}) "
+            f"| {'pass' if ok else 'FAIL ' + str(checks)} |")
+    lines += ["", f"Failures: {len(failures)}."]
+    for r in failures:
+        lines.append(f"- {r.get('label')}: {r.get('error') or r.get('failure') or r.get('checks')}")
+    return "\n".join(lines) + "\n"
+
+
+def _thin_plot(thin: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ok = [r for r in thin if "stretching_share_outer" in r]
+    fig, ax = plt.subplots(figsize=(5, 4))
+    ax.loglog([r["params"]["t"] for r in ok], [r["stretching_share_outer"] for r in ok], "o-")
+    ax.set_xlabel("thickness t (m)")
+    ax.set_ylabel("stretching share of outer-region energy")
+    ax.set_title("w = 1, m = 25, Delta = 0.2 (sector)")
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
