@@ -1,0 +1,34 @@
+"""The bench and stress machinery on tiny cases (timings are reported, never asserted)."""
+
+import pytest
+
+from annulus import bench
+
+TINY = dict(w=0.5, t=5e-3, n_r=3, n_theta=48, imperfection="mode 6", amplitude=2.0)
+
+
+def test_stress_mode_spans_the_papers_range():
+    """7 for the thickest sheet, 35 for the 20-times thinner one (paper: 7 <~ m <~ 35)."""
+    assert bench.stress_mode(2.67e-3) == 7
+    assert bench.stress_mode(1.33e-4) == 35
+    modes = [bench.stress_mode(t) for t in bench.THICKNESSES]
+    assert modes == sorted(modes)
+
+
+def test_scene_case_reports_split_and_iterations():
+    out = bench.isolated(bench.scene_case, delta_max=0.003, report_at=0.002, **TINY)
+    assert out["all_stable"] and out["steps"] >= 3 and out["peak_rss_mb"] > 0
+    split = out["split_s"]
+    assert split["assembly"] > 0 and split["solve"] > 0
+    assert sum(split.values()) == pytest.approx(out["wall_s"])
+    assert out["energy_outer_at"] > 0 and out["final"]["m"] == 6
+
+
+def test_stress_case_checks_and_report():
+    row = bench.stress_case("tiny", delta_max=0.003, **TINY)
+    assert row["checks"] == {"completes": True, "converged_and_stable": True, "finite": True,
+                             "monotone_except_snaps": True}
+    text = bench.stress_markdown([row], [])
+    assert "| tiny |" in text and "Failures: 0." in text
+    broken = {**row, "checks": {**row["checks"], "finite": False}}
+    assert "Failures: 1." in bench.stress_markdown([broken], [])
