@@ -169,12 +169,25 @@ def load_scene(path: str | Path | None = None, overrides: dict | None = None) ->
     unknown = sorted(set(table) - known)
     if unknown:
         raise ValueError(f"unknown scene keys {unknown}; known keys are {sorted(known)}")
-    if "mode_band" in table:
-        table["mode_band"] = tuple(table["mode_band"])
-    try:
-        return Scene(**table)
-    except TypeError as err:
-        raise ValueError(f"bad scene value: {err}") from None
+    return Scene(**{key: _typed(key, value) for key, value in table.items()})
+
+
+def _typed(key: str, value):
+    """``value`` checked against the type of the Scene field ``key`` (ints are valid floats)."""
+    default = {f.name: f.default for f in fields(Scene)}[key]
+    if key == "sector" and value is None:
+        return None
+    expected = type(default) if default is not None else int
+    if expected is float and isinstance(value, int | float) and not isinstance(value, bool):
+        return float(value)
+    if expected is tuple:
+        if (isinstance(value, list | tuple) and len(value) == 2
+                and all(isinstance(v, int) and not isinstance(v, bool) for v in value)):
+            return tuple(value)
+        raise ValueError(f"{key} must be a pair of integers [m_lo, m_hi], got {value!r}")
+    if isinstance(value, expected) and not isinstance(value, bool):
+        return value
+    raise ValueError(f"{key} must be of type {expected.__name__}, got {value!r}")
 
 
 class InnerLame:

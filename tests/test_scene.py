@@ -64,36 +64,7 @@ def test_short_path_is_stable_increasing_and_below_the_flat_state():
     assert np.abs(w).max() > 10 * np.abs(w0).max()  # wrinkles grew from the imperfection
 
 
-@pytest.mark.parametrize(
-    "overrides, needle",
-    [
-        ({"t": 0.0}, "t (thickness)"),
-        ({"t": 2.0}, "t (thickness)"),
-        ({"w": -1.0}, "w (width)"),
-        ({"nu": 0.5}, "nu"),
-        ({"E": 0.0}, "E"),
-        ({"delta_max": 1.0}, "delta_max"),
-        ({"delta_max": 0.0}, "delta_max"),
-        ({"imperfection": "mode 2.5"}, "integer"),
-        ({"imperfection": "wavy"}, "imperfection"),
-        ({"imperfection": "mode 40", "n_theta": 96}, "elements per wavelength"),
-        ({"amplitude": float("nan")}, "finite"),
-        ({"colour": "red"}, "unknown scene keys"),
-    ],
-)
-def test_bad_scene_values_raise_one_clear_error(overrides, needle):
-    with pytest.raises(ValueError, match=None) as info:
-        load_scene(None, overrides)
-    assert needle in str(info.value)
-
-
-def test_bad_scene_files(tmp_path):
-    with pytest.raises(ValueError, match="does not exist"):
-        load_scene(tmp_path / "missing.toml")
-    broken = tmp_path / "broken.toml"
-    broken.write_text('w = 1.0\nt = "unterminated\n')
-    with pytest.raises(ValueError, match="not valid TOML"):
-        load_scene(broken)
+def test_scene_file_and_overrides_layer_on_the_defaults(tmp_path):
     good = tmp_path / "good.toml"
     good.write_text("w = 0.5\nn_theta = 96\n")
     scene = load_scene(good, {"t": 1e-3})

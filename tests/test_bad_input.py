@@ -1,0 +1,119 @@
+"""Bad input, table-driven, at every user-facing entry (issue 6).
+
+CLI: one line on stderr naming the input, exit code 2, no traceback, no result folder.
+Python API: ValueError naming the input.
+"""
+
+import math
+
+import pytest
+
+import model
+from annulus.cli import main
+from annulus.material import Material
+from annulus.scene import Scene, load_scene
+from annulus.space import FvKSpace
+
+RUN = ["run", "--quiet", "--n-r", "3", "--n-theta", "48", "--imperfection", "mode 6"]
+MODEL = ["model", "--w", "1", "--m", "25", "--delta", "0.2"]
+CYLINDER = ["validate", "cylinder"]
+
+CLI_CASES = [
+    # (argv, text the message must contain)
+    (RUN + ["--t", "0"], "t (thickness)"),
+    (RUN + ["--t", "1.5", "--w", "1"], "t (thickness)"),
+    (RUN + ["--w", "-0.5"], "w (width)"),
+    (RUN + ["--nu", "0.5"], "nu"),
+    (RUN + ["--nu", "-1"], "nu"),
+    (RUN + ["--E", "0"], "E"),
+    (RUN + ["--delta-max", "0"], "delta_max"),
+    (RUN + ["--delta-max", "1"], "delta_max"),
+    (RUN + ["--imperfection", "mode 6.5"], "integer"),
+    (RUN + ["--sector", "4"], "must divide the mode"),
+    (RUN + ["--imperfection", "mode 12", "--n-theta", "48"], "elements per wavelength"),
+    (RUN + ["--t", "nan"], "--t"),
+    (RUN + ["--amplitude", "inf"], "--amplitude"),
+    (RUN + ["--n-r", "x"], "--n-r"),
+    (["model", "--w", "1", "--m", "2.5", "--delta", "0.2"], "integer"),
+    (["model", "--w", "0.2", "--m", "3", "--delta", "0.2"], "m_min"),
+    (["model", "--w", "-1", "--m", "25", "--delta", "0.2"], "w"),
+    (["model", "--w", "1", "--m", "25", "--delta", "-0.1"], "delta"),
+    (["model", "--w", "1", "--m", "25", "--delta", "nan"], "--delta"),
+    (MODEL + ["--t", "0"], "t"),
+    (MODEL + ["--nu", "0.7"], "nu"),
+    (CYLINDER + ["--nu", "0.5"], "nu"),
+    (CYLINDER + ["--t", "-1"], "t (thickness)"),
+    (CYLINDER + ["--E", "nan"], "--E"),
+    (["frobnicate"], "invalid choice"),
+]
+
+
+@pytest.mark.parametrize("argv, needle", CLI_CASES)
+def test_cli_rejects_bad_input(tmp_path, capsys, argv, needle):
+    out = tmp_path / "never"
+    if argv[0] == "run":
+        argv = argv + ["--out", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert needle in err, err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert not out.exists()
+
+
+SCENE_FILES = [
+    ("w = 1.0\ncolour = 'red'\n", "unknown scene keys"),
+    ('w = 1.0\nimperfection = "mode', "not valid TOML"),
+    ("this is not toml at all", "not valid TOML"),
+    ("t = -1.0\n", "t (thickness)"),
+    ("t = nan\n", "finite"),
+    ('n_theta = "many"\n', "n_theta"),
+]
+
+
+@pytest.mark.parametrize("text, needle", SCENE_FILES)
+def test_scene_files_rejected(tmp_path, capsys, text, needle):
+    path = tmp_path / "scene.toml"
+    path.write_text(text)
+    out = tmp_path / "never"
+    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and "Traceback" not in err and not out.exists()
+
+
+def test_missing_scene_file(tmp_path, capsys):
+    assert main(["run", str(tmp_path / "nope.toml"), "--quiet"]) == 2
+    assert "does not exist" in capsys.readouterr().err
+
+
+API_CASES = [
+    (lambda: Material(E=-1.0), "E"),
+    (lambda: Material(nu=0.5), "nu"),
+    (lambda: Material(t=0.0), "t"),
+    (lambda: Material(t=math.inf), "finite"),
+    (lambda: Scene(w=0.0), "w (width)"),
+    (lambda: Scene(t=2.0, w=1.0), "t (thickness)"),
+    (lambda: Scene(delta_max=1.2), "delta_max"),
+    (lambda: Scene(imperfection="mode 12", n_theta=48), "elements per wavelength"),
+    (lambda: Scene(sector=5, imperfection="mode 12"), "must divide"),
+    (lambda: load_scene(None, {"bogus": 1}), "unknown scene keys"),
+    (lambda: FvKSpace(None, membrane_order=4), "membrane_order"),
+    (lambda: model.alpha_out(0.5, -1.0), "w"),
+    (lambda: model.flat_geometry(0.2, 3), "m_min"),
+    (lambda: model.cone(0.2, 1.0, 25.5), "integer"),
+]
+
+
+@pytest.mark.parametrize("build, needle", API_CASES)
+def test_api_constructors_raise_value_error(build, needle):
+    with pytest.raises(ValueError) as info:
+        build()
+    assert needle in str(info.value)
+
+
+def test_existing_run_folder_is_refused(tmp_path, capsys):
+    out = tmp_path / "taken"
+    out.mkdir()
+    (out / "result.json").write_text('{"status": "complete"}')
+    assert main(RUN + ["--out", str(out)]) == 2
+    assert "--overwrite" in capsys.readouterr().err
+    assert (out / "result.json").read_text() == '{"status": "complete"}'
