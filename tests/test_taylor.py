@@ -29,6 +29,19 @@ def _rates(remainders):
     return np.log10(remainders[:-1] / remainders[1:])
 
 
+def _tangent_rates(problem, rng, drop=None):
+    """Observed orders of the tangent remainder; ``drop(x, K)`` may corrupt the tangent."""
+    x = 0.1 * rng.standard_normal(problem.space.size)
+    d = rng.standard_normal(problem.space.size)
+    R, K = problem.linearize(x)
+    if drop is not None:
+        K = drop(x, K)
+    remainders = np.array(
+        [np.linalg.norm(problem.residual(x + e * d) - R - e * (K @ d)) for e in STEPS]
+    )
+    return _rates(remainders), K
+
+
 def _problem(rng, order, bending="morley", assembly="kernel"):
     space = FvKSpace(_irregular_mesh(), order, bending)
     w0 = 0.05 * rng.standard_normal(space.n_w)
@@ -50,26 +63,14 @@ def test_residual_is_energy_gradient(rng, order, assembly):
 @pytest.mark.parametrize("assembly", ["kernel", "forms"])
 @pytest.mark.parametrize("order", [1, 2, 3])
 def test_tangent_is_residual_jacobian(rng, order, assembly):
-    problem = _problem(rng, order, assembly=assembly)
-    x = 0.1 * rng.standard_normal(problem.space.size)
-    d = rng.standard_normal(problem.space.size)
-    R, K = problem.linearize(x)
-    remainders = np.array(
-        [np.linalg.norm(problem.residual(x + e * d) - R - e * (K @ d)) for e in STEPS]
-    )
-    assert np.all((_rates(remainders) > 1.9) & (_rates(remainders) < 2.1)), remainders
+    rates, K = _tangent_rates(_problem(rng, order, assembly=assembly), rng)
+    assert np.all((rates > 1.9) & (rates < 2.1)), rates
     assert abs(K - K.T).max() <= 1e-10 * abs(K).max()
 
 
 def test_taylor_with_argyris_bending(rng):
-    problem = _problem(rng, 2, bending="argyris", assembly="forms")
-    x = 0.1 * rng.standard_normal(problem.space.size)
-    d = rng.standard_normal(problem.space.size)
-    R, K = problem.linearize(x)
-    remainders = np.array(
-        [np.linalg.norm(problem.residual(x + e * d) - R - e * (K @ d)) for e in STEPS]
-    )
-    assert np.all((_rates(remainders) > 1.9) & (_rates(remainders) < 2.1)), remainders
+    rates, _ = _tangent_rates(_problem(rng, 2, bending="argyris", assembly="forms"), rng)
+    assert np.all((rates > 1.9) & (rates < 2.1)), rates
 
 
 def test_taylor_detects_a_missing_tangent_term(rng):
@@ -79,15 +80,13 @@ def test_taylor_detects_a_missing_tangent_term(rng):
     from annulus import forms
 
     problem = _problem(rng, 2)
-    x = 0.1 * rng.standard_normal(problem.space.size)
-    d = rng.standard_normal(problem.space.size)
-    R, K = problem.linearize(x)
-    N = problem.fields(x).N
-    K_stress = asm(forms.stress_tangent, problem.space.bending_basis, N=N)
-    n_u = problem.space.n_u
-    K = K.tolil()
-    K[n_u:, n_u:] = K[n_u:, n_u:] - K_stress
-    remainders = np.array(
-        [np.linalg.norm(problem.residual(x + e * d) - R - e * (K @ d)) for e in STEPS]
-    )
-    assert np.all(_rates(remainders) < 1.2), remainders
+
+    def drop_stress_tangent(x, K):
+        K_stress = asm(forms.stress_tangent, problem.space.bending_basis, N=problem.fields(x).N)
+        n_u = problem.space.n_u
+        K = K.tolil()
+        K[n_u:, n_u:] = K[n_u:, n_u:] - K_stress
+        return K
+
+    rates, _ = _tangent_rates(problem, rng, drop_stress_tangent)
+    assert np.all(rates < 1.2), rates

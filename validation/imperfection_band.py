@@ -25,10 +25,10 @@ CASES = [
     dict(imperfection="mode 12", amplitude=0.5),
     dict(imperfection="mode 12", amplitude=5.0),
 ]
-REPORT_AT = (0.002, 0.02, 0.1)
+REPORT_AT = (0.002, 0.01, 0.05)
 
 
-def run_case(case: dict, t: float = 2.67e-3, n_r: int = 8, n_theta: int = 240) -> dict:
+def run_case(case: dict, t: float = 2.67e-3, n_r: int = 8, n_theta: int = 192) -> dict:
     """Follow one case to the last contraction of ``REPORT_AT``; m at each of them."""
     scene = Scene(w=1.0, t=t, n_r=n_r, n_theta=n_theta, delta_max=REPORT_AT[-1], **case)
     setup = InnerLame(scene)
