@@ -259,7 +259,12 @@ def follow(
         while result.saddle:
             if escapes == options.max_escapes:
                 raise PathFailure(f"saddle at load {load:.6g} could not be left", steps)
-            stability = smallest_eigenpair(new.reduce_matrix(problem.linearize(result.x)[1]))
+            try:
+                stability = smallest_eigenpair(
+                    new.reduce_matrix(problem.linearize(result.x)[1])
+                )
+            except ValueError as err:
+                raise PathFailure(f"saddle at load {load:.6g}: {err}", steps) from None
             escaped = _escape(
                 problem, result.x, new, stability, snap_newton, options.escape_amplitude
             )

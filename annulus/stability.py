@@ -39,8 +39,16 @@ class Stability:
         return self.eigenvalue >= NEGATIVE_TOL
 
 
-def smallest_eigenpair(A: sp.spmatrix, sigma: float = -0.01) -> Stability:
-    """Smallest eigenvalue of the diagonally scaled ``A`` with its (unscaled) direction."""
+def smallest_eigenpair(
+    A: sp.spmatrix, sigma: float = -0.01, max_iterations: int = 200
+) -> Stability:
+    """Smallest eigenvalue of the diagonally scaled ``A`` with its (unscaled) direction.
+
+    Raises
+    ------
+    ValueError
+        If the shifted matrix is singular or no eigenpair converged.
+    """
     scale = 1.0 / np.sqrt(np.maximum(np.abs(A.diagonal()), np.finfo(float).tiny))
     D = sp.diags(scale)
     S = (D @ A @ D).tocsc()
@@ -50,7 +58,14 @@ def smallest_eigenpair(A: sp.spmatrix, sigma: float = -0.01) -> Stability:
     if factor is None:
         raise ValueError("shifted tangent is singular; choose another sigma")
     inverse = spla.LinearOperator(S.shape, matvec=factor.solve, dtype=float)
-    values, vectors = spla.eigsh(
-        S, k=1, sigma=sigma, which="LM", OPinv=inverse, v0=rng.standard_normal(n)
-    )
+    # An escape needs a negative-curvature direction, not an accurate eigenvector: a loose
+    # tolerance and a bounded iteration count keep clustered spectra from stalling ARPACK.
+    try:
+        values, vectors = spla.eigsh(S, k=1, sigma=sigma, which="LM", OPinv=inverse,
+                                     v0=rng.standard_normal(n), ncv=min(n, 24), tol=1e-6,
+                                     maxiter=max_iterations)
+    except spla.ArpackNoConvergence as partial:
+        if partial.eigenvalues.size == 0:
+            raise ValueError("the smallest tangent eigenpair did not converge") from None
+        values, vectors = partial.eigenvalues, partial.eigenvectors
     return Stability(float(values[0]), scale * vectors[:, 0])
