@@ -110,7 +110,9 @@ class Factorization:
         return self._solve(b)
 
 
-def factorize(A: sp.spmatrix | sp.sparray, backend: str | None = None) -> Factorization | None:
+def factorize(
+    A: sp.spmatrix | sp.sparray, backend: str | None = None, inertia: bool = True
+) -> Factorization | None:
     """Factorize symmetric ``A`` and count its negative eigenvalues.
 
     Parameters
@@ -119,6 +121,10 @@ def factorize(A: sp.spmatrix | sp.sparray, backend: str | None = None) -> Factor
         Symmetric matrix; only its values up to round-off asymmetry matter.
     backend : {"cholmod", "superlu"}, optional
         Backend to use; defaults to :data:`DEFAULT_BACKEND`.
+    inertia : bool, optional
+        With False, only a positive definite ``A`` is factorized and anything else
+        returns None; this skips CHOLMOD's slower LDL^T pass, which only an
+        indefinite matrix needs, when the caller just asks "positive definite?".
 
     Returns
     -------
@@ -130,9 +136,10 @@ def factorize(A: sp.spmatrix | sp.sparray, backend: str | None = None) -> Factor
     if backend not in available_backends():
         raise ValueError(f"backend {backend!r} is not available; have {available_backends()}")
     A = sp.csc_matrix(A)
-    if backend == "cholmod":
-        return _factorize_cholmod(A)
-    return _factorize_superlu(A)
+    factor = _factorize_cholmod(A, inertia) if backend == "cholmod" else _factorize_superlu(A)
+    if not inertia and factor is not None and factor.negative_pivots:
+        return None
+    return factor
 
 
 def _factorize_superlu(A: sp.csc_matrix) -> Factorization | None:
@@ -151,12 +158,12 @@ def _factorize_superlu(A: sp.csc_matrix) -> Factorization | None:
     return Factorization(int(np.count_nonzero(pivots < 0.0)), "superlu", lu.solve)
 
 
-def _factorize_cholmod(A: sp.csc_matrix) -> Factorization | None:
+def _factorize_cholmod(A: sp.csc_matrix, inertia: bool) -> Factorization | None:
     symbolic = analyze(A, mode="supernodal")
     try:
         symbolic.cholesky_inplace(A)
     except CholmodNotPositiveDefiniteError:
-        return _factorize_cholmod_ldl(A, symbolic.P())
+        return _factorize_cholmod_ldl(A, symbolic.P()) if inertia else None
     if _singular(symbolic.D()):
         return None
     return Factorization(0, "cholmod", symbolic.solve_A)

@@ -101,8 +101,10 @@ class SolveResult:
     timing : dict
         Wall seconds spent in ``assembly`` and ``solve``.
     negative_eigenvalues : int
-        Negative pivots of the reduced tangent at the last iterate (its inertia); 0 at a
-        converged state, which is therefore a certified local minimum.  -1: singular.
+        Negative eigenvalues of the reduced tangent at the last iterate: 0 at a converged
+        state, which is therefore a certified local minimum; the exact count (inertia of
+        the factorization) at a stationary saddle; -1 there if the tangent is singular;
+        1 ("at least one") at other exits.
     saddle : bool
         True when the solve stopped at a stationary point whose tangent is indefinite.
     """
@@ -132,8 +134,8 @@ def _descent_direction(
 
     The first shift tried is a tenth of the last one that worked (``last_shift``), so a
     run of indefinite tangents does not repeat the whole ladder of factorizations.
-    Returns the direction (None on failure), the shift used and the number of negative
-    pivots (= negative eigenvalues) of the unshifted ``A``; -1 if ``A`` is singular.
+    Returns the direction (None on failure), the shift used, and 0 if the unshifted ``A``
+    is positive definite, else 1 (its exact inertia is computed only where reported).
     """
     diag = np.abs(A.diagonal())
     diag[diag == 0.0] = 1.0
@@ -141,10 +143,12 @@ def _descent_direction(
     mu, inertia = 0.0, -1
     for attempt in range(options.max_shifts + 1):
         shifted = A + mu * D if mu else A
-        factor = factorize(shifted)
+        factor = factorize(shifted, inertia=False)
         if attempt == 0:
-            inertia = factor.negative_pivots if factor is not None else -1
-        if factor is not None and factor.negative_pivots == 0:
+            # 0 when positive definite; the count of an indefinite A is taken only
+            # where it is reported (a stationary point), see minimize.
+            inertia = 0 if factor is not None else 1
+        if factor is not None:
             d = factor.solve(-r)
             if np.all(np.isfinite(d)) and r @ d < 0.0:
                 return d, mu, inertia
@@ -210,6 +214,9 @@ def minimize(
         if mu > 0.0 and rho2 <= tolerance:
             result.x = x
             result.energy_history.append(energy)
+            full = factorize(A)
+            inertia = full.negative_pivots if full is not None else -1
+            result.negative_eigenvalues = inertia
             if inertia < 0:
                 result.reason = ("singular tangent at a stationary point: a rigid or "
                                  "mechanism mode is not constrained")
