@@ -151,6 +151,7 @@ class Step:
     saddle_escapes: int = 0
     snap: bool = False
     path: PathState | None = None
+    marginal: bool = False
 
 
 @dataclass(frozen=True)
@@ -171,6 +172,10 @@ class PathOptions:
         Saddle escapes per step before the run fails.
     escape_amplitude : float
         Size (m) of the largest DOF change of a saddle escape; use about the thickness.
+    marginal_eigenvalue : float
+        A stationary point whose smallest scaled tangent eigenvalue is negative but above
+        ``-marginal_eigenvalue``, and that no escape step can leave, is accepted as a
+        *marginal* step (recorded, not counted as stable).
     """
 
     first_step: float = 1e-4
@@ -182,6 +187,7 @@ class PathOptions:
     snap_iterations: int = 400
     max_escapes: int = 3
     escape_amplitude: float = 1e-3
+    marginal_eigenvalue: float = 1e-8
 
 
 class PathFailure(RuntimeError):
@@ -255,7 +261,7 @@ def follow(
         new = constraint_at(load)
         guess = predict(problem, states, loads, constraints, load, new)
         result = minimize(problem, guess, new, newton)
-        snap, escapes = False, 0
+        snap, escapes, marginal = False, 0, False
         while result.saddle:
             if escapes == options.max_escapes:
                 raise PathFailure(f"saddle at load {load:.6g} could not be left", steps)
@@ -269,14 +275,17 @@ def follow(
                 problem, result.x, new, stability, snap_newton, options.escape_amplitude
             )
             escapes += 1
+            if escaped is None and abs(stability.eigenvalue) < options.marginal_eigenvalue:
+                # A soft mode: no finite step along it lowers the energy, so the state is
+                # a minimum to higher order.  It is kept, flagged marginal, not stable.
+                marginal = True
+                break
             if escaped is None:
-                kind = ("singular tangent: an unconstrained rigid or mechanism mode"
-                        if abs(stability.eigenvalue) < 1e-8 else "no descent from the saddle")
                 raise PathFailure(
-                    f"{kind} at load {load:.6g} (smallest scaled tangent eigenvalue "
-                    f"{stability.eigenvalue:.3e})", steps)
+                    f"no descent from the saddle at load {load:.6g} (smallest scaled tangent "
+                    f"eigenvalue {stability.eigenvalue:.3e})", steps)
             result = escaped
-        if not result.converged:
+        if not result.converged and not marginal:
             if increment > options.min_step:
                 increment = max(increment * options.shrink, options.min_step)
                 cutbacks += 1
@@ -294,7 +303,8 @@ def follow(
         if result.iterations <= options.easy_iterations:
             increment = min(increment * options.grow, options.max_step)
         path = PathState(list(states), list(loads), increment)
-        step = Step(load, result.x, result, cutbacks, escapes, snap or escapes > 0, path)
+        step = Step(load, result.x, result, cutbacks, escapes, snap or escapes > 0, path,
+                    marginal)
         steps.append(step)
         cutbacks = 0
         if on_step is not None:

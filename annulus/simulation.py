@@ -32,6 +32,7 @@ def _step_record(step: Step, measured: dict) -> dict:
         "cutbacks": step.cutbacks,
         "saddle_escapes": step.saddle_escapes,
         "snap": step.snap,
+        "marginal": step.marginal,
         "energy_total": step.solve.energy,
     }
 
