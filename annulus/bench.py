@@ -81,7 +81,8 @@ def scene_case(delta_max: float, report_at: float | None = None, **scene_kwargs)
 
     steps = follow(setup.problem, setup.constraint, delta_max, setup.reference_state(),
                    PathOptions(first_step=scene.first_step, max_step=scene.max_step,
-                               escape_amplitude=scene.t),
+                               escape_amplitude=scene.t,
+                               stops=() if report_at is None else (report_at,)),
                    NewtonOptions(energy_scale=1e-6 * scene.material.B), on_step)
     wall = time.perf_counter() - tic
     last = measure(setup, steps[-1].x, steps[-1].load)
@@ -121,7 +122,8 @@ def run_bench(out: Path, quick: bool) -> dict:
     report["cylinder"] = [isolated(cylinder_case, order=o, nx=nx, ny=ny, t=t)
                           for t in ((1e-3,) if quick else (1e-3, 1e-4))
                           for o in (2, 3) for nx, ny in meshes]
-    resolutions = [8, 12, 16, 24, 32] if quick else [10, 20, 30, 40, 60]
+    # Multiples of 4, so that the outer region r - 1 >= w/4 is a union of element rows.
+    resolutions = [8, 12, 16, 24] if quick else [8, 12, 16, 24, 32, 48]
     report_at = 0.1 if quick else 0.2
     sector = [isolated(scene_case, delta_max=report_at if quick else 0.267, report_at=report_at,
                        n_r=n, n_theta=25 * n, sector=1, **REPRESENTATIVE) for n in resolutions]

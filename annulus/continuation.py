@@ -176,6 +176,8 @@ class PathOptions:
         A stationary point whose smallest scaled tangent eigenvalue is negative but above
         ``-marginal_eigenvalue``, and that no escape step can leave, is accepted as a
         *marginal* step (recorded, not counted as stable).
+    stops : tuple of float
+        Loads the path must land on exactly (e.g. where results are compared).
     """
 
     first_step: float = 1e-4
@@ -188,6 +190,7 @@ class PathOptions:
     max_escapes: int = 3
     escape_amplitude: float = 1e-3
     marginal_eigenvalue: float = 1e-8
+    stops: tuple[float, ...] = ()
 
 
 class PathFailure(RuntimeError):
@@ -256,8 +259,9 @@ def follow(
     constraints = [constraint_at(loads[-1])]
     steps: list[Step] = []
     cutbacks = 0
+    stops = sorted(v for v in (*options.stops, load_max) if v > loads[-1])
     while loads[-1] < load_max * (1 - 1e-12):
-        load = min(loads[-1] + increment, load_max)
+        load = min(loads[-1] + increment, next(v for v in stops if v > loads[-1] + 1e-15))
         new = constraint_at(load)
         guess = predict(problem, states, loads, constraints, load, new)
         result = minimize(problem, guess, new, newton)

@@ -10,6 +10,7 @@ Run: ``python -m validation.imperfection_band`` (several minutes on 2 cores).
 
 from __future__ import annotations
 
+import sys
 import time
 
 from annulus.continuation import PathOptions, follow
@@ -18,12 +19,12 @@ from annulus.scene import InnerLame, Scene
 from annulus.solver import NewtonOptions
 
 CASES = [
-    dict(imperfection="random", mode_band=(2, 40), amplitude=0.5),
     dict(imperfection="random", mode_band=(2, 40), amplitude=5.0),
     dict(imperfection="random", mode_band=(10, 16), amplitude=5.0),
     dict(imperfection="random", mode_band=(20, 30), amplitude=5.0),
     dict(imperfection="mode 12", amplitude=0.5),
     dict(imperfection="mode 12", amplitude=5.0),
+    dict(imperfection="random", mode_band=(2, 40), amplitude=0.5),
 ]
 REPORT_AT = (0.002, 0.01, 0.05)
 
@@ -40,6 +41,7 @@ def run_case(case: dict, t: float = 2.67e-3, n_r: int = 8, n_theta: int = 192) -
                 marks[delta] = measure(setup, step.x, step.load)["m"]
 
     tic = time.perf_counter()
+    print(f"  {case}", file=sys.stderr, flush=True)
     steps = follow(setup.problem, setup.constraint, scene.delta_max, setup.reference_state(),
                    PathOptions(escape_amplitude=t, max_step=0.01), NewtonOptions(
                        energy_scale=1e-6 * scene.material.B), on_step)
