@@ -38,6 +38,23 @@ def element_rings(setup: InnerLame) -> np.ndarray:
     return np.searchsorted(setup.radii, np.hypot(*centroid)) - 1
 
 
+def hoop_strain(setup: InnerLame, x: np.ndarray, ring: int) -> float:
+    """Area-weighted mean FvK hoop strain ``e_theta . eps . e_theta`` over element ring ``ring``.
+
+    This is the strain the FvK energy sees.  The 3-D length change of a material bond is
+    not: FvK drops the squares of the in-plane displacement gradients, which are of order
+    ``alpha^4`` and dominate the bond-length change of steep wrinkles.
+    """
+    eps = setup.problem.fields(x).eps
+    dx = setup.space.bending_basis.dx
+    centroid = setup.mesh.p[:, setup.mesh.t].mean(axis=1)
+    theta = np.arctan2(centroid[1], centroid[0])
+    e = np.array([-np.sin(theta), np.cos(theta)])[:, :, None]
+    hoop = np.einsum("ie,ije...,je->e...", e[:, :, 0], eps, e[:, :, 0])
+    chosen = element_rings(setup) == ring
+    return float(np.sum(hoop[chosen] * dx[chosen]) / np.sum(dx[chosen]))
+
+
 def _slope(points: np.ndarray) -> obs.SlopeAngles | None:
     s, length = obs.projected_arclength(points[0], points[1])
     try:
@@ -53,7 +70,9 @@ def measure(setup: InnerLame, x: np.ndarray, delta: float) -> dict:
     -------
     dict
         ``m``, ``m_mid``, ``m_fourier``, ``alpha_in``/``alpha_out`` (mean) with ``_std``,
-        ``radial_strain``, ``strain_theta_outer``, ``kappa_sq_outer`` (``int kappa^2 ds`` on the
+        ``radial_strain``, ``strain_theta_outer`` (FvK hoop strain of the outermost element
+        ring), ``bond_strain_theta_outer`` (3-D bond-length change of the ring just inside
+        the rim, the paper's Abaqus measure), ``kappa_sq_outer`` (``int kappa^2 ds`` on the
         outer rim) and ``kappa_n_sq_outer`` (the same less the projected circle's
         ``4 pi^2 / L_xy``, an estimate of ``int kappa_N^2 ds``), ``energy`` (``bending``,
         ``stretching`` and their ``_outer`` parts for ``r - 1 >= w/4``), ``ring_energy``
@@ -89,7 +108,8 @@ def measure(setup: InnerLame, x: np.ndarray, delta: float) -> dict:
         "radial_strain": float(
             obs.apparent_radial_strain(length_outer, 1 + scene.w, delta, scene.w)
         ),
-        "strain_theta_outer": obs.material_length_strain(
+        "strain_theta_outer": hoop_strain(setup, x, n_r - 1),
+        "bond_strain_theta_outer": obs.material_length_strain(
             setup.full_ring(setup.mesh.p, n_r - 1), setup.full_ring(points, n_r - 1)
         ),
         "kappa_sq_outer": kappa_sq_raw,

@@ -89,3 +89,14 @@ def test_same_seed_same_result(tmp_path):
         assert main(argv) == 0
         results.append(json.loads((out / "result.json").read_text())["steps"])
     assert [s["energy_total"] for s in results[0]] == [s["energy_total"] for s in results[1]]
+
+
+def test_hoop_strain_of_a_uniform_dilation():
+    """u = e x (uniform dilation) has FvK strain e I, so the hoop strain of every ring is e."""
+    from annulus.measurements import hoop_strain
+
+    setup = InnerLame(Scene(w=0.5, t=5e-3, n_r=4, n_theta=96, imperfection="none"))
+    e = 1e-3
+    x = setup.space.join(setup.space.interpolate_u(lambda p: e * p), np.zeros(setup.space.n_w))
+    for ring in (0, 3):
+        assert hoop_strain(setup, x, ring) == pytest.approx(e, rel=1e-12)
