@@ -274,6 +274,7 @@ def stress_case(label: str, **kwargs) -> dict:
     outer = last["energy"]["bending_outer"] + last["energy"]["stretching_outer"]
     row.update({
         "cutbacks": sum(s.cutbacks for s in steps), "snaps": int(snaps.sum()),
+        "marginal": sum(s.marginal for s in steps),
         "newton_total": sum(s.solve.iterations for s in steps),
         "newton_median": statistics.median(s.solve.iterations for s in steps),
         "m": last["m"], "energy": float(energies[-1]),
@@ -283,6 +284,7 @@ def stress_case(label: str, **kwargs) -> dict:
         "checks": {
             "completes": not failure and abs(steps[-1].load - scene.delta_max) < 1e-12,
             "converged_and_stable": all(s.stable for s in steps),
+            "converged_or_marginal": all(s.stable or s.marginal for s in steps),
             "finite": bool(np.all([np.all(np.isfinite(s.x)) for s in steps])),
             "monotone_except_snaps": bool(np.all(snaps[drops + 1])),
         },
@@ -333,9 +335,9 @@ def run_stress(out: Path, quick: bool) -> list[dict]:
 def stress_markdown(rows: list[dict], thin: list[dict]) -> str:
     """The stress report: one row per run, its checks, and the failures."""
     lines = ["# annulus bench --stress", "", f"Machine: {_machine()['platform']}.", "",
-             "| run | steps | cutbacks | snaps | Newton (median) | wall s | m | energy J | "
+             "| run | steps | cutbacks | snaps | marginal | Newton (median) | wall s | m | energy J | "
              "stretching share (outer) | alpha_in (FvK model) | alpha_out (model) | checks |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     failures = []
     for r in rows + thin:
         checks = r.get("checks", {})
@@ -343,14 +345,14 @@ def stress_markdown(rows: list[dict], thin: list[dict]) -> str:
         if not ok:
             failures.append(r)
         if "error" in r or "m" not in r:
-            lines.append(f"| {r.get('label')} | {r.get('steps', 0)} | | | | "
+            lines.append(f"| {r.get('label')} | {r.get('steps', 0)} | | | | | "
                          f"{r.get('wall_s', 0):.0f} | | | | | | FAIL: "
                          f"{r.get('error') or r.get('failure')} |")
             continue
         model = r["model"]
         fmt = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
         lines.append(
-            f"| {r['label']} | {r['steps']} | {r['cutbacks']} | {r['snaps']} | "
+            f"| {r['label']} | {r['steps']} | {r['cutbacks']} | {r['snaps']} | {r['marginal']} | "
             f"{r['newton_total']} ({r['newton_median']:g}) | {r['wall_s']:.0f} | {r['m']} | "
             f"{r['energy']:.3e} | {r['stretching_share_outer']:.2e} | {r['alpha_in']:.3f} "
             f"({fmt(model['alpha_in_fvk'])}) | {r['alpha_out']:.3f} ({fmt(model['alpha_out'])}) "

@@ -189,7 +189,7 @@ class PathOptions:
     snap_iterations: int = 400
     max_escapes: int = 3
     escape_amplitude: float = 1e-3
-    marginal_eigenvalue: float = 1e-8
+    marginal_eigenvalue: float = 1e-6
     stops: tuple[float, ...] = ()
 
 
