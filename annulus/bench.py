@@ -336,7 +336,8 @@ def stress_markdown(rows: list[dict], thin: list[dict]) -> str:
     """The stress report: one row per run, its checks, and the failures."""
     lines = ["# annulus bench --stress", "", f"Machine: {_machine()['platform']}.", "",
              "| run | steps | cutbacks | snaps | marginal | Newton (median) | wall s | m | "
-             "energy J | stretching share (outer) | alpha_in (FvK model) | alpha_out (model) | checks |",
+             "energy J | stretching share (outer) | alpha_in (FvK model) | alpha_out (model) | "
+             "checks |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     failures = []
     for r in rows + thin:
