@@ -81,7 +81,7 @@ def _model(args: argparse.Namespace) -> int:
 _RUN_FLAGS = {
     "w": float, "t": float, "E": float, "nu": float, "delta_max": float,
     "imperfection": str, "amplitude": float, "seed": int, "n_r": int, "n_theta": int,
-    "grading": float, "sector": int,
+    "grading": float, "sector": int, "elements_per_wavelength": int,
 }
 
 

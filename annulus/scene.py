@@ -26,6 +26,10 @@ from .space import FvKSpace
 
 #: Fewest elements per wavelength 2 pi / m along the inner rim a scene accepts.
 MIN_ELEMENTS_PER_WAVELENGTH = 6
+#: Elements per wavelength (and per unit width) at which the outer-region energy of the
+#: representative sample (w = 1, t = 6.67e-4, m = 25) is within 1 % of a 48-element
+#: reference at Delta = 0.2 (``annulus bench``, docs/performance.md).
+ONE_PERCENT_RESOLUTION = 24
 
 
 @dataclass(frozen=True)
@@ -56,6 +60,11 @@ class Scene:
         Lagrange order of the membrane (3: no membrane locking, docs/theory.md).
     first_step, max_step : float
         First and largest contraction increment.
+    elements_per_wavelength : int, optional
+        With a ``mode M`` imperfection, set the mesh from the wavelength instead of
+        ``n_r``/``n_theta``: ``n_theta = N M`` and ``n_r = max(2, round(N w))``.
+        :data:`ONE_PERCENT_RESOLUTION` reaches 1 % on the outer-region energy of the
+        representative sample (docs/performance.md).
     sector : int, optional
         Simulate ``sector`` wavelengths of a ``mode M`` scene with cyclic symmetry
         (``M`` must be a multiple of it, and ``n_theta`` of ``M / sector``); energies
@@ -78,6 +87,7 @@ class Scene:
     membrane_order: int = 3
     first_step: float = 1e-4
     max_step: float = 0.02
+    elements_per_wavelength: int | None = None
     sector: int | None = None
 
     def __post_init__(self) -> None:
@@ -102,6 +112,15 @@ class Scene:
         if not 2 <= lo <= hi:
             raise ValueError(f"mode_band must satisfy 2 <= m_lo <= m_hi, got {self.mode_band}")
         mode = self.imposed_mode
+        if self.elements_per_wavelength is not None:
+            if mode is None or self.elements_per_wavelength < MIN_ELEMENTS_PER_WAVELENGTH:
+                raise ValueError(
+                    "elements_per_wavelength needs a 'mode M' imperfection and a value >= "
+                    f"{MIN_ELEMENTS_PER_WAVELENGTH}, got {self.elements_per_wavelength}"
+                )
+            n = self.elements_per_wavelength
+            object.__setattr__(self, "n_theta", n * mode)
+            object.__setattr__(self, "n_r", max(2, round(n * self.w)))
         if self.sector is not None:
             if mode is None:
                 raise ValueError("sector needs a 'mode M' imperfection: the symmetry is 2 pi / M")

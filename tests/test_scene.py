@@ -110,3 +110,10 @@ def test_bad_sector(overrides, needle):
     with pytest.raises(ValueError) as info:
         Scene(**{**SMALL, **overrides})
     assert needle in str(info.value)
+
+
+def test_mesh_from_the_wavelength():
+    scene = Scene(w=1.0, imperfection="mode 25", elements_per_wavelength=24, sector=1)
+    assert (scene.n_theta, scene.n_r) == (600, 24)
+    with pytest.raises(ValueError, match="elements_per_wavelength"):
+        Scene(imperfection="random", elements_per_wavelength=24)
