@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .scene import ONE_PERCENT_RESOLUTION
+
 #: The paper's average Abaqus run: about 30 core-hours (SI, FEM simulation details).
 PAPER_CORE_SECONDS = 30 * 3600.0
 #: The representative sample of the paper's Fig. 5.
@@ -322,9 +324,12 @@ def run_stress(out: Path, quick: bool) -> list[dict]:
     """Run the stress matrix; write ``stress.md``, ``stress.json`` and the thin-limit plot."""
     out.mkdir(parents=True, exist_ok=True)
     rows = [isolated(stress_case, label=label, **kwargs) for label, kwargs in stress_runs(quick)]
+    # At 12 elements per wavelength the thinnest sheets lock (docs/robustness.md); the trend
+    # is measured at the 1 % resolution.
     thin = [isolated(stress_case, label=f"thin limit t={t:g}", w=1.0, t=t,
-                     imperfection="mode 25", amplitude=5.0, sector=1, n_theta=25 * 12, n_r=12,
-                     delta_max=0.2) for t in (THICKNESSES[1:4] if quick else THICKNESSES)]
+                     imperfection="mode 25", amplitude=5.0, sector=1,
+                     elements_per_wavelength=ONE_PERCENT_RESOLUTION, delta_max=0.2)
+            for t in (THICKNESSES[1:4] if quick else THICKNESSES)]
     (out / "stress.json").write_text(json.dumps({"runs": rows, "thin_limit": thin}, indent=1,
                                                 default=float))
     (out / "stress.md").write_text(stress_markdown(rows, thin))
@@ -375,7 +380,7 @@ def _thin_plot(thin: list[dict], path: Path) -> None:
     ax.loglog([r["params"]["t"] for r in ok], [r["stretching_share_outer"] for r in ok], "o-")
     ax.set_xlabel("thickness t (m)")
     ax.set_ylabel("stretching share of outer-region energy")
-    ax.set_title("w = 1, m = 25, Delta = 0.2 (sector)")
+    ax.set_title(f"w = 1, m = 25, Delta = 0.2, {ONE_PERCENT_RESOLUTION} per wavelength")
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
