@@ -3,10 +3,11 @@
 Each solve minimizes ``E(T y + g)`` over the reduced unknowns ``y``:
 
 1. assemble the reduced residual ``r = T^T R`` and tangent ``A = T^T K T``;
-2. solve ``A d = -r``; if the factorization fails, or ``d`` is not a descent
-   direction of positive curvature (the tangent is indefinite there), retry with
-   the Levenberg–Marquardt shift ``A + mu D``, ``D = diag|A|``, raising ``mu``
-   by decades until it is;
+2. factorize ``A`` (:func:`annulus.linalg.factorize`) and solve ``A d = -r``; if
+   ``A`` is singular or not positive definite (which the factorization reports),
+   use the Levenberg–Marquardt shift ``A + mu D``, ``D = diag|A|``, raising ``mu``
+   by decades until the shifted matrix is positive definite, so that ``d`` is a
+   descent direction;
 3. backtrack along ``d`` until the Armijo condition holds;
 4. minimize exactly over the membrane unknowns at the new deflection
    (``problem.relax``), which can only lower the energy further.
