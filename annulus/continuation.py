@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .constraints import AffineConstraint
-from .linalg import factorize
+from .linalg import Factorization, factorize
 from .solver import EnergyProblem, NewtonOptions, SolveResult, minimize
 from .stability import smallest_eigenpair
 
@@ -72,6 +72,7 @@ def predict(
     constraints: list[AffineConstraint],
     load: float,
     new: AffineConstraint,
+    factor: Factorization | None = None,
 ) -> np.ndarray:
     """The lower-energy of the tangent and (once two states exist) secant predictions.
 
@@ -80,7 +81,7 @@ def predict(
     the secant predictor wins when they are not (the rolled cylinder's ``u_x ~ kappa^2``).
     Comparing energies picks the right one without knowing which case applies.
     """
-    tangent = tangent_predictor(problem, states[-1], constraints[-1], new)
+    tangent = tangent_predictor(problem, states[-1], constraints[-1], new, factor)
     if len(states) < 2:
         return tangent
     secant = secant_predictor(problem, states, loads, load, new)
@@ -92,6 +93,7 @@ def tangent_predictor(
     x: np.ndarray,
     old: AffineConstraint,
     new: AffineConstraint,
+    factor: Factorization | None = None,
 ) -> np.ndarray:
     """Predict the state at the load of ``new`` from the converged state ``x`` at ``old``.
 
@@ -103,6 +105,10 @@ def tangent_predictor(
         Converged state satisfying ``old``.
     old, new : AffineConstraint
         Constraints at the current and the next load; they must share ``T``.
+    factor : Factorization, optional
+        A positive definite factorization of a reduced tangent near ``x`` to use
+        instead of factorizing ``T^T K(x) T`` (the last Newton iteration's, which saves
+        one factorization per load step).
 
     Returns
     -------
@@ -112,23 +118,25 @@ def tangent_predictor(
     """
     dg = new.g - old.g
     R, K = problem.linearize(x)
-    A = new.reduce_matrix(K)
     b = -new.reduce(R + K @ dg)
-    factor = factorize(A)
-    if factor is not None and factor.negative_pivots == 0:
-        eta = factor.solve(b)
-    else:
-        eta = np.zeros(new.T.shape[1])
+    if factor is None:
+        factor = factorize(new.reduce_matrix(K), inertia=False)
+    eta = factor.solve(b) if factor is not None else np.zeros(new.T.shape[1])
     return _relaxed(problem, x + dg + new.T @ eta, new)
 
 
 @dataclass
 class PathState:
-    """What the path needs to continue: the last (one or two) states, their loads, the increment."""
+    """What the path needs to continue: the last (one or two) states, their loads, the increment.
+
+    ``factor_state`` is the state whose tangent factorization the next predictor reuses; a
+    resumed path refactorizes it, so that it repeats the uninterrupted path exactly.
+    """
 
     states: list[np.ndarray]
     loads: list[float]
     increment: float
+    factor_state: np.ndarray | None = None
 
 
 @dataclass
@@ -257,13 +265,17 @@ def follow(
         start = PathState([np.asarray(x0, float)], [0.0], options.first_step)
     states, loads, increment = list(start.states), list(start.loads), start.increment
     constraints = [constraint_at(loads[-1])]
+    factor = None
+    if start.factor_state is not None:
+        factor = factorize(constraints[-1].reduce_matrix(problem.linearize(start.factor_state)[1]),
+                           inertia=False)
     steps: list[Step] = []
     cutbacks = 0
     stops = sorted(v for v in (*options.stops, load_max) if v > loads[-1])
     while loads[-1] < load_max * (1 - 1e-12):
         load = min(loads[-1] + increment, next(v for v in stops if v > loads[-1] + 1e-15))
         new = constraint_at(load)
-        guess = predict(problem, states, loads, constraints, load, new)
+        guess = predict(problem, states, loads, constraints, load, new, factor)
         result = minimize(problem, guess, new, newton)
         snap, escapes, marginal = False, 0, False
         while result.saddle:
@@ -306,7 +318,8 @@ def follow(
             states, loads = states[-1:], loads[-1:]
         if result.iterations <= options.easy_iterations:
             increment = min(increment * options.grow, options.max_step)
-        path = PathState(list(states), list(loads), increment)
+        factor = result.factor
+        path = PathState(list(states), list(loads), increment, result.factor_x)
         step = Step(load, result.x, result, cutbacks, escapes, snap or escapes > 0, path,
                     marginal)
         steps.append(step)

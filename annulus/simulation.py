@@ -78,8 +78,10 @@ def _save_checkpoint(folder: Path, record: dict, path: PathState) -> None:
     process dies between the two writes, ``result.json`` lags one step behind but is
     itself complete and marked ``running``.
     """
+    extra = {} if path.factor_state is None else {"factor_state": path.factor_state}
     io.write_npz(folder / "state.npz", states=np.array(path.states), loads=np.array(path.loads),
-                 increment=np.array(path.increment), record=np.array(json.dumps(record)))
+                 increment=np.array(path.increment), record=np.array(json.dumps(record)),
+                 **extra)
     io.write_json(folder / "result.json", record)
 
 
@@ -95,7 +97,8 @@ def load_checkpoint(folder: Path) -> tuple[dict, PathState]:
         with np.load(Path(folder) / "state.npz") as data:
             record = json.loads(str(data["record"]))
             path = PathState(list(data["states"]), [float(v) for v in data["loads"]],
-                             float(data["increment"]))
+                             float(data["increment"]),
+                             data["factor_state"] if "factor_state" in data else None)
     except (OSError, KeyError, ValueError) as err:
         raise ValueError(f"{folder} holds no readable checkpoint (state.npz): {err}") from None
     try:

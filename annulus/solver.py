@@ -33,7 +33,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .constraints import AffineConstraint
-from .linalg import factorize
+from .linalg import Factorization, factorize
 
 
 class EnergyProblem(Protocol):
@@ -108,6 +108,9 @@ class SolveResult:
         1 ("at least one") at other exits.
     saddle : bool
         True when the solve stopped at a stationary point whose tangent is indefinite.
+    factor, factor_x : Factorization, ndarray
+        At convergence, the (positive definite) factorization of the last Newton
+        iteration and the state it was computed at, for reuse by a predictor.
     """
 
     x: np.ndarray
@@ -121,6 +124,8 @@ class SolveResult:
     timing: dict[str, float] = field(default_factory=lambda: {"assembly": 0.0, "solve": 0.0})
     negative_eigenvalues: int = -1
     saddle: bool = False
+    factor: Factorization | None = field(default=None, repr=False)
+    factor_x: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def energy(self) -> float:
@@ -130,7 +135,7 @@ class SolveResult:
 
 def _descent_direction(
     A: sp.csr_matrix, r: np.ndarray, options: NewtonOptions, last_shift: float
-) -> tuple[np.ndarray | None, float, int]:
+) -> tuple[np.ndarray | None, float, int, Factorization | None]:
     """Newton direction, or a Levenberg–Marquardt direction where ``A`` is not positive definite.
 
     The first shift tried is a tenth of the last one that worked (``last_shift``), so a
@@ -152,9 +157,9 @@ def _descent_direction(
         if factor is not None:
             d = factor.solve(-r)
             if np.all(np.isfinite(d)) and r @ d < 0.0:
-                return d, mu, inertia
+                return d, mu, inertia, factor
         mu = max(1e-8, 0.1 * last_shift) if attempt == 0 else 10.0 * mu
-    return None, mu, inertia
+    return None, mu, inertia, None
 
 
 def minimize(
@@ -198,7 +203,7 @@ def minimize(
         diag = np.abs(A.diagonal())
         rho2 = float(np.sum(r**2 / np.where(diag > 0.0, diag, 1.0)))
         tic = time.perf_counter()
-        d, mu, inertia = _descent_direction(A, r, options, last_shift)
+        d, mu, inertia, factor = _descent_direction(A, r, options, last_shift)
         last_shift = mu
         result.negative_eigenvalues = inertia
         result.timing["solve"] += time.perf_counter() - tic
@@ -226,6 +231,7 @@ def minimize(
             result.saddle = True
             result.reason = f"saddle: stationary with {inertia} negative tangent eigenvalues"
             return result
+        x_factored = x
         if mu == 0.0 and decrement <= tolerance and rho2 <= tolerance:
             # A converged pure Newton step is taken too: it costs nothing more and
             # squares the remaining error.
@@ -235,6 +241,7 @@ def minimize(
             if np.isfinite(energy_new) and energy_new <= energy + tolerance:
                 y, x, energy = y_new, x_new, energy_new
             result.x, result.converged, result.reason = x, True, "converged"
+            result.factor, result.factor_x = factor, x_factored
             result.energy_history.append(energy)
             return result
         step, accepted = 1.0, False
