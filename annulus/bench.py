@@ -64,10 +64,8 @@ def cylinder_case(order: int, nx: int, ny: int, t: float) -> dict:
 
 def scene_case(delta_max: float, report_at: float | None = None, **scene_kwargs) -> dict:
     """Follow an inner-Lamé scene; timings, iterations and the energy at ``report_at``."""
-    from annulus.continuation import PathOptions, follow
     from annulus.measurements import measure
     from annulus.scene import InnerLame, Scene
-    from annulus.solver import NewtonOptions
 
     scene = Scene(delta_max=delta_max, **scene_kwargs)
     tic = time.perf_counter()
@@ -81,11 +79,7 @@ def scene_case(delta_max: float, report_at: float | None = None, **scene_kwargs)
             marks.update(measure(setup, step.x, step.load), at=step.load)
             measure_s[0] += time.perf_counter() - t0
 
-    steps = follow(setup.problem, setup.constraint, delta_max, setup.reference_state(),
-                   PathOptions(first_step=scene.first_step, max_step=scene.max_step,
-                               escape_amplitude=scene.t,
-                               stops=() if report_at is None else (report_at,)),
-                   NewtonOptions(energy_scale=1e-6 * scene.material.B), on_step)
+    steps = setup.follow(on_step, stops=() if report_at is None else (report_at,))
     wall = time.perf_counter() - tic
     last = measure(setup, steps[-1].x, steps[-1].load)
     iterations = [s.solve.iterations for s in steps]
@@ -247,19 +241,15 @@ def stress_mode(t: float) -> int:
 
 def stress_case(label: str, **kwargs) -> dict:
     """One stress run with its checks: completes, converged and stable, finite, monotone."""
-    from annulus.continuation import PathFailure, PathOptions, follow
+    from annulus.continuation import PathFailure
     from annulus.measurements import measure
     from annulus.scene import InnerLame, Scene
-    from annulus.solver import NewtonOptions
 
     tic = time.perf_counter()
     scene = Scene(**kwargs)
     setup = InnerLame(scene)
     try:
-        steps = follow(setup.problem, setup.constraint, scene.delta_max, setup.reference_state(),
-                       PathOptions(first_step=scene.first_step, max_step=scene.max_step,
-                                   escape_amplitude=scene.t),
-                       NewtonOptions(energy_scale=1e-6 * scene.material.B))
+        steps = setup.follow()
         failure = ""
     except PathFailure as err:
         steps, failure = err.steps, str(err)

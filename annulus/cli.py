@@ -88,6 +88,7 @@ _RUN_FLAGS = {
 def _run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from .io import check_folder
     from .scene import load_scene
     from .simulation import load_checkpoint, run_scene
 
@@ -108,11 +109,10 @@ def _run(args: argparse.Namespace) -> int:
             scene = load_scene(args.scene, overrides)
         except ValueError as err:
             raise UsageError(str(err)) from None
-        folder = Path(args.out)
-        if folder.exists() and not folder.is_dir():
-            raise UsageError(f"output path {folder} exists and is not a folder")
-        if (folder / "result.json").exists() and not args.overwrite:
-            raise UsageError(f"output folder {folder} holds another run; pass --overwrite")
+        try:
+            folder = check_folder(Path(args.out), args.overwrite)
+        except ValueError as err:
+            raise UsageError(str(err)) from None
     bar = None
     if not args.quiet:
         from tqdm import tqdm

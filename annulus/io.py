@@ -56,8 +56,8 @@ def _jsonable(value):
     return value
 
 
-def prepare_folder(path: Path, overwrite: bool) -> Path:
-    """Create the run folder; refuse one that holds another run unless ``overwrite``.
+def check_folder(path: Path, overwrite: bool) -> Path:
+    """Refuse a run folder that is a file, or holds another run unless ``overwrite``.
 
     Raises
     ------
@@ -69,6 +69,12 @@ def prepare_folder(path: Path, overwrite: bool) -> Path:
         raise ValueError(f"output path {path} exists and is not a folder")
     if (path / "result.json").exists() and not overwrite:
         raise ValueError(f"output folder {path} holds another run; pass --overwrite to replace it")
+    return path
+
+
+def prepare_folder(path: Path, overwrite: bool) -> Path:
+    """:func:`check_folder`, then create the folder."""
+    path = check_folder(path, overwrite)
     path.mkdir(parents=True, exist_ok=True)
     return path
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, fields
 from importlib import resources
 from pathlib import Path
@@ -18,10 +19,12 @@ import numpy as np
 from skfem import BilinearForm, LinearForm, asm
 
 from .constraints import AffineConstraint, Constraints
+from .continuation import PathOptions, PathState, Step, follow
 from .linalg import factorize
 from .material import Material
 from .mesh import annulus
 from .problem import FvKProblem
+from .solver import NewtonOptions
 from .space import FvKSpace
 
 #: Fewest elements per wavelength 2 pi / m along the inner rim a scene accepts.
@@ -299,6 +302,26 @@ class InnerLame:
         mass = asm(BilinearForm(lambda u, v, _: u * v), wb)
         load = asm(LinearForm(lambda v, w: fun(w.x) * v), wb)
         return T_w @ factorize(T_w.T @ mass @ T_w).solve(T_w.T @ load)
+
+    def follow(
+        self,
+        on_step: Callable[[Step], None] | None = None,
+        start: PathState | None = None,
+        **path_options,
+    ) -> list[Step]:
+        """Follow the scene's branch of minima from the reference state to ``delta_max``.
+
+        The scene's ``first_step`` and ``max_step``, a saddle-escape amplitude of one
+        thickness and an energy floor of ``1e-6 B`` are used; ``path_options`` override
+        fields of :class:`annulus.continuation.PathOptions`.  See
+        :func:`annulus.continuation.follow` for ``on_step``, ``start`` and the errors.
+        """
+        scene = self.scene
+        options = PathOptions(**{"first_step": scene.first_step, "max_step": scene.max_step,
+                                 "escape_amplitude": scene.t, **path_options})
+        newton = NewtonOptions(energy_scale=1e-6 * scene.material.B)
+        return follow(self.problem, self.constraint, scene.delta_max, self.reference_state(),
+                      options, newton, on_step, start)
 
     def reference_state(self) -> np.ndarray:
         """The stress-free start: ``u = 0`` and ``w = w0``."""

@@ -16,10 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from . import io, plots
-from .continuation import PathFailure, PathOptions, PathState, Step, follow
+from .continuation import PathFailure, PathState, Step
 from .measurements import deformed_points, measure, nodal_fields
 from .scene import InnerLame, Scene
-from .solver import NewtonOptions
 
 
 def _step_record(step: Step, measured: dict) -> dict:
@@ -156,12 +155,8 @@ def run_scene(
         if progress is not None:
             progress(step, measured)
 
-    options = PathOptions(first_step=scene.first_step, max_step=scene.max_step,
-                          escape_amplitude=scene.t)
-    newton = NewtonOptions(energy_scale=1e-6 * scene.material.B)
     try:
-        steps = follow(setup.problem, setup.constraint, scene.delta_max,
-                       setup.reference_state(), options, newton, on_step, start)
+        steps = setup.follow(on_step, start)
         record["status"] = "complete"
         final = steps[-1].x if steps else start.states[-1]
     except PathFailure as failure:

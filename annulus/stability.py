@@ -22,9 +22,6 @@ import scipy.sparse.linalg as spla
 
 from .linalg import factorize
 
-#: Scaled eigenvalues below this are taken as negative (round-off of S is ~1e-13).
-NEGATIVE_TOL = -1e-9
-
 
 @dataclass
 class Stability:
@@ -32,11 +29,6 @@ class Stability:
 
     eigenvalue: float
     vector: np.ndarray
-
-    @property
-    def stable(self) -> bool:
-        """True when the state is a local minimum (no negative eigenvalue)."""
-        return self.eigenvalue >= NEGATIVE_TOL
 
 
 def smallest_eigenpair(

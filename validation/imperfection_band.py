@@ -13,10 +13,8 @@ from __future__ import annotations
 import sys
 import time
 
-from annulus.continuation import PathOptions, follow
 from annulus.measurements import measure
 from annulus.scene import InnerLame, Scene
-from annulus.solver import NewtonOptions
 
 CASES = [
     dict(imperfection="random", mode_band=(2, 40), amplitude=5.0),
@@ -42,9 +40,7 @@ def run_case(case: dict, t: float = 2.67e-3, n_r: int = 8, n_theta: int = 192) -
 
     tic = time.perf_counter()
     print(f"  {case}", file=sys.stderr, flush=True)
-    steps = follow(setup.problem, setup.constraint, scene.delta_max, setup.reference_state(),
-                   PathOptions(escape_amplitude=t, max_step=0.01), NewtonOptions(
-                       energy_scale=1e-6 * scene.material.B), on_step)
+    steps = setup.follow(on_step, max_step=0.01)
     return {"marks": marks, "wall_s": time.perf_counter() - tic,
             "snaps": sum(s.snap for s in steps)}
 

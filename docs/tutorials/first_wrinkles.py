@@ -9,7 +9,8 @@ The steps are the ones ``annulus run`` takes, spelled out:
 1. a :class:`annulus.scene.Scene` holds every input (SI units, lengths in inner radii);
 2. :class:`annulus.scene.InnerLame` builds the mesh, the FvK problem with the stress-free
    imperfection ``w0``, and the inner-rim boundary conditions at any contraction Delta;
-3. :func:`annulus.continuation.follow` follows the branch of minima from Delta = 0;
+3. :meth:`annulus.scene.InnerLame.follow` follows the branch of minima from Delta = 0
+   (:func:`annulus.continuation.follow` with the scene's step and tolerance settings);
 4. :func:`annulus.measurements.measure` turns a state into the paper's observables,
    with :func:`model.predictions` beside them.
 """
@@ -19,10 +20,8 @@ from __future__ import annotations
 import numpy as np
 
 import model
-from annulus.continuation import PathOptions, follow
 from annulus.measurements import deformed_points, measure
 from annulus.scene import InnerLame, Scene
-from annulus.solver import NewtonOptions
 
 
 def wrinkle(delta_max: float = 0.1, mode: int = 8) -> tuple[InnerLame, list[dict], np.ndarray]:
@@ -35,9 +34,7 @@ def wrinkle(delta_max: float = 0.1, mode: int = 8) -> tuple[InnerLame, list[dict
     scene = Scene(w=0.5, t=2.67e-3, imperfection=f"mode {mode}", amplitude=5.0,
                   elements_per_wavelength=12, sector=1, delta_max=delta_max)
     setup = InnerLame(scene)
-    steps = follow(setup.problem, setup.constraint, scene.delta_max, setup.reference_state(),
-                   PathOptions(escape_amplitude=scene.t, max_step=0.02),
-                   NewtonOptions(energy_scale=1e-6 * scene.material.B))
+    steps = setup.follow()
     records = [measure(setup, step.x, step.load) for step in steps]
     return setup, records, steps[-1].x
 
