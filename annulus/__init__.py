@@ -2,16 +2,19 @@
 
 The package solves the inner-Lamé problem of Pal, Pocivavsek & Witten
 (*Faceted wrinkling by contracting a curved boundary*): an annulus whose inner
-edge is drawn onto a smaller cylinder.  One physical concept lives in each module:
+edge is drawn onto a smaller cylinder.  The tree shows the architecture, one job
+per subpackage and one physical concept per module:
 
-- :mod:`annulus.material` -- elastic moduli and constitutive laws,
-- :mod:`annulus.kinematics` -- FvK strain and curvature measures,
-- :mod:`annulus.space` -- the finite-element spaces (membrane + bending element),
-- :mod:`annulus.forms` -- energy, residual and tangent as scikit-fem forms,
-- :mod:`annulus.problem` -- the assembled FvK problem (energy, residual, tangent),
-- :mod:`annulus.constraints` -- affine constraints ``x = T y + g``,
-- :mod:`annulus.solver` -- the safeguarded Newton minimizer,
-- :mod:`annulus.mesh` -- structured meshes.
+- :mod:`annulus.engine` -- material, kinematics, spaces and elements, weak forms,
+  assembly, the FvK energy problem, constraints, linear algebra, meshes;
+- :mod:`annulus.solve` -- the minimizer, load stepping (continuation), stability;
+- :mod:`annulus.scenes` -- scene inputs, imperfections, cyclic sectors, the
+  inner-Lamé rim conditions;
+- :mod:`annulus.observe` -- ring observables and the measurements of a run;
+- top level -- the command line (:mod:`~annulus.cli`), run folders (:mod:`~annulus.io`,
+  :mod:`~annulus.simulation`), plots and benchmarks.
+
+Only the command-line layer imports :mod:`validation`.
 """
 
 __version__ = "0.1.0"

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .scene import ONE_PERCENT_RESOLUTION
+from .scenes.scene import ONE_PERCENT_RESOLUTION
 
 #: The paper's average Abaqus run: about 30 core-hours (SI, FEM simulation details).
 PAPER_CORE_SECONDS = 30 * 3600.0
@@ -49,7 +49,7 @@ def isolated(function, **kwargs) -> dict:
 
 def cylinder_case(order: int, nx: int, ny: int, t: float) -> dict:
     """One cylinder solve at nu = 0 (exact energy known)."""
-    from annulus.material import Material
+    from annulus.engine.material import Material
     from validation.cylinder import CylinderCase, run
 
     case = CylinderCase(material=Material(nu=0.0, t=t), nx=nx, ny=ny, grading=0.0,
@@ -64,8 +64,8 @@ def cylinder_case(order: int, nx: int, ny: int, t: float) -> dict:
 
 def scene_case(delta_max: float, report_at: float | None = None, **scene_kwargs) -> dict:
     """Follow an inner-Lamé scene; timings, iterations and the energy at ``report_at``."""
-    from annulus.measurements import measure
-    from annulus.scene import InnerLame, Scene
+    from annulus.observe.measurements import measure
+    from annulus.scenes import InnerLame, Scene
 
     scene = Scene(delta_max=delta_max, **scene_kwargs)
     tic = time.perf_counter()
@@ -106,7 +106,7 @@ def scene_case(delta_max: float, report_at: float | None = None, **scene_kwargs)
 def _machine() -> dict:
     return {"platform": platform.platform(), "python": platform.python_version(),
             "cores": os.cpu_count(), "numpy": np.__version__,
-            "linear_solver": __import__("annulus.linalg", fromlist=["x"]).DEFAULT_BACKEND}
+            "linear_solver": __import__("annulus.engine.linalg", fromlist=["x"]).DEFAULT_BACKEND}
 
 
 def run_bench(out: Path, quick: bool) -> dict:
@@ -241,9 +241,9 @@ def stress_mode(t: float) -> int:
 
 def stress_case(label: str, **kwargs) -> dict:
     """One stress run with its checks: completes, converged and stable, finite, monotone."""
-    from annulus.continuation import PathFailure
-    from annulus.measurements import measure
-    from annulus.scene import InnerLame, Scene
+    from annulus.observe.measurements import measure
+    from annulus.scenes import InnerLame, Scene
+    from annulus.solve.continuation import PathFailure
 
     tic = time.perf_counter()
     scene = Scene(**kwargs)

@@ -35,7 +35,7 @@ def _finite(text: str) -> float:
 def _validate_cylinder(args: argparse.Namespace) -> int:
     from validation.cylinder import CylinderCase, run
 
-    from .material import Material
+    from .engine.material import Material
 
     try:
         material = Material(E=args.E, nu=args.nu, t=args.t)
@@ -89,7 +89,7 @@ def _run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .io import check_folder
-    from .scene import load_scene
+    from .scenes.scene import load_scene
     from .simulation import load_checkpoint, run_scene
 
     overrides = {key: getattr(args, key) for key in _RUN_FLAGS}
@@ -168,7 +168,7 @@ def _bench(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``annulus`` command."""
-    from .material import PAPER_POISSON_RATIO, PAPER_YOUNG_MODULUS
+    from .engine.material import PAPER_POISSON_RATIO, PAPER_YOUNG_MODULUS
 
     parser = _Parser(prog="annulus", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)

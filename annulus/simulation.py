@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from . import io, plots
-from .continuation import PathFailure, PathState, Step
-from .measurements import deformed_points, measure, nodal_fields
-from .scene import InnerLame, Scene
+from .observe.measurements import deformed_points, measure, nodal_fields
+from .scenes import InnerLame, Scene
+from .solve.continuation import PathFailure, PathState, Step
 
 
 def _step_record(step: Step, measured: dict) -> dict:

@@ -5,11 +5,11 @@ import pytest
 import scipy.sparse as sp
 from skfem import MeshTri, asm
 
-from annulus import forms
-from annulus.assembly import TangentKernel
-from annulus.material import Material
-from annulus.problem import FvKProblem
-from annulus.space import FvKSpace
+from annulus.engine import forms
+from annulus.engine.assembly import TangentKernel
+from annulus.engine.fvk import FvKProblem
+from annulus.engine.material import Material
+from annulus.engine.space import FvKSpace
 
 MATERIAL = Material(E=1.0e6, nu=0.3, t=1.0e-2)
 

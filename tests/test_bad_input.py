@@ -10,9 +10,9 @@ import pytest
 
 import model
 from annulus.cli import main
-from annulus.material import Material
-from annulus.scene import Scene, load_scene
-from annulus.space import FvKSpace
+from annulus.engine.material import Material
+from annulus.engine.space import FvKSpace
+from annulus.scenes.scene import Scene, load_scene
 
 RUN = ["run", "--quiet", "--n-r", "3", "--n-theta", "48", "--imperfection", "mode 6"]
 MODEL = ["model", "--w", "1", "--m", "25", "--delta", "0.2"]

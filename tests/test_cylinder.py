@@ -6,7 +6,7 @@ import math
 import pytest
 
 from annulus.cli import main
-from annulus.material import Material
+from annulus.engine.material import Material
 from validation.cylinder import CylinderCase, anticlastic_correction, exact_energy, run
 
 

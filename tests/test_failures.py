@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import annulus.simulation as simulation
-from annulus.constraints import Constraints
-from annulus.continuation import PathFailure, PathOptions, follow
-from annulus.scene import InnerLame, Scene
-from annulus.solver import NewtonOptions
+from annulus.engine.constraints import Constraints
+from annulus.scenes import InnerLame, Scene
+from annulus.solve.continuation import PathFailure, PathOptions, follow
+from annulus.solve.minimizer import NewtonOptions
 
 SMALL = dict(w=0.5, t=5e-3, n_r=3, n_theta=48, imperfection="mode 6", amplitude=2.0)
 

@@ -1,4 +1,4 @@
-"""Backends of :mod:`annulus.linalg`: solution accuracy, inertia, singularity, agreement."""
+"""Backends of :mod:`annulus.engine.linalg`: solution accuracy, inertia, singularity, agreement."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from annulus import linalg
+from annulus.engine import linalg
 
 BACKENDS = [
     pytest.param("superlu"),

@@ -1,4 +1,4 @@
-"""Tests of annulus.observables on synthetic rings with known answers.
+"""Tests of annulus.observe.observables on synthetic rings with known answers.
 
 Every reference value is stated with the formula it comes from.
 """
@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from annulus import observables as ob
+from annulus.observe import observables as ob
 
 TWO_PI = 2.0 * np.pi
 

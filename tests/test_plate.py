@@ -5,13 +5,13 @@ import pytest
 import scipy.sparse.linalg as spla
 from skfem import MeshTri, asm
 
-from annulus import forms
-from annulus.constraints import Constraints
-from annulus.material import Material
-from annulus.mesh import rectangle
-from annulus.problem import FvKProblem
-from annulus.solver import NewtonOptions, minimize
-from annulus.space import FvKSpace
+from annulus.engine import forms
+from annulus.engine.constraints import Constraints
+from annulus.engine.fvk import FvKProblem
+from annulus.engine.material import Material
+from annulus.engine.mesh import rectangle
+from annulus.engine.space import FvKSpace
+from annulus.solve.minimizer import NewtonOptions, minimize
 
 
 def _jittered(mesh, amplitude):

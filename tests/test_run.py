@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from annulus.cli import main
-from annulus.measurements import element_rings, measure
-from annulus.scene import InnerLame, Scene
+from annulus.observe.measurements import element_rings, measure
+from annulus.scenes import InnerLame, Scene
 
 TINY = ["--w", "0.5", "--t", "5e-3", "--n-r", "3", "--n-theta", "48", "--delta-max", "0.003",
         "--amplitude", "2", "--quiet"]
@@ -93,7 +93,7 @@ def test_same_seed_same_result(tmp_path):
 
 def test_hoop_strain_of_a_uniform_dilation():
     """u = e x (uniform dilation) has FvK strain e I, so the hoop strain of every ring is e."""
-    from annulus.measurements import hoop_strain
+    from annulus.observe.measurements import hoop_strain
 
     setup = InnerLame(Scene(w=0.5, t=5e-3, n_r=4, n_theta=96, imperfection="none"))
     e = 1e-3

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from annulus.continuation import PathOptions, follow, tangent_predictor
-from annulus.measurements import measure
-from annulus.scene import InnerLame, Scene, load_scene
-from annulus.solver import NewtonOptions, minimize
+from annulus.observe.measurements import measure
+from annulus.scenes import InnerLame, Scene, load_scene
+from annulus.solve.continuation import PathOptions, follow, tangent_predictor
+from annulus.solve.minimizer import NewtonOptions, minimize
 
 SMALL = dict(w=0.5, t=5e-3, n_r=3, n_theta=48, imperfection="mode 6", amplitude=0.5)
 

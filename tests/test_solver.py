@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from annulus.constraints import Constraints
-from annulus.solver import NewtonOptions, minimize
+from annulus.engine.constraints import Constraints
+from annulus.solve.minimizer import NewtonOptions, minimize
 
 
 class Quartic:

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from skfem import MeshTri
 
-from annulus.material import Material
-from annulus.problem import FvKProblem
-from annulus.space import FvKSpace
+from annulus.engine.fvk import FvKProblem
+from annulus.engine.material import Material
+from annulus.engine.space import FvKSpace
 
 STEPS = np.array([1e-2, 1e-3, 1e-4])
 
@@ -77,7 +77,7 @@ def test_taylor_detects_a_missing_tangent_term(rng):
     """Dropping the geometric stiffness leaves a first-order remainder (issue 2, fact b)."""
     from skfem import asm
 
-    from annulus import forms
+    from annulus.engine import forms
 
     problem = _problem(rng, 2)
 

@@ -22,13 +22,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from annulus.constraints import AffineConstraint, Constraints
-from annulus.continuation import predict
-from annulus.material import Material
-from annulus.mesh import rectangle
-from annulus.problem import FvKProblem
-from annulus.solver import NewtonOptions, SolveResult, minimize
-from annulus.space import FvKSpace
+from annulus.engine.constraints import AffineConstraint, Constraints
+from annulus.engine.fvk import FvKProblem
+from annulus.engine.material import Material
+from annulus.engine.mesh import rectangle
+from annulus.engine.space import FvKSpace
+from annulus.solve.continuation import predict
+from annulus.solve.minimizer import NewtonOptions, SolveResult, minimize
 
 
 @dataclass(frozen=True)
@@ -113,7 +113,7 @@ def _constraint(case: CylinderCase, space: FvKSpace, load: float) -> AffineConst
 def run(case: CylinderCase | None = None) -> CylinderResult:
     """Roll the sheet up in ``case.load_steps`` equal curvature increments and return its energy.
 
-    Each increment starts from :func:`annulus.continuation.predict`.
+    Each increment starts from :func:`annulus.solve.continuation.predict`.
 
     Raises
     ------

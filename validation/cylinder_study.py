@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from annulus.material import Material
+from annulus.engine.material import Material
 from validation.cylinder import CylinderCase, anticlastic_correction, run
 
 MESHES = [(4, 2), (8, 4), (16, 8), (32, 16)]

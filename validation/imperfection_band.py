@@ -13,8 +13,8 @@ from __future__ import annotations
 import sys
 import time
 
-from annulus.measurements import measure
-from annulus.scene import InnerLame, Scene
+from annulus.observe.measurements import measure
+from annulus.scenes import InnerLame, Scene
 
 CASES = [
     dict(imperfection="random", mode_band=(2, 40), amplitude=5.0),

@@ -7,7 +7,7 @@ written by :func:`scipy.sparse.save_npz` / :func:`numpy.save`.
 
 Candidates: SuperLU with COLAMD and in symmetric mode, CHOLMOD supernodal
 ``L L^T`` and simplicial ``L D L^T`` (scikit-sparse), the two
-:mod:`annulus.linalg` backends, smoothed-aggregation AMG + CG on the diagonally
+:mod:`annulus.engine.linalg` backends, smoothed-aggregation AMG + CG on the diagonally
 scaled system (pyamg) and MKL PARDISO (pypardiso).  Optional packages that are
 missing are skipped.  Direct methods report medians of ``--repeats`` runs; AMG,
 whose runs take minutes, is run once.  A third table checks the inertia on the
@@ -33,7 +33,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from annulus import linalg
+from annulus.engine import linalg
 
 try:
     from sksparse.cholmod import cholesky
@@ -62,7 +62,7 @@ def superlu_colamd(A: sp.csc_matrix):
 
 
 def superlu_symmetric(A: sp.csc_matrix):
-    """SuperLU in symmetric mode, as in :mod:`annulus.linalg`; fill counts ``L + U``."""
+    """SuperLU in symmetric mode, as in :mod:`annulus.engine.linalg`; fill counts ``L + U``."""
     lu = spla.splu(
         A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
     )
@@ -83,7 +83,7 @@ def cholmod_ldl(A: sp.csc_matrix):
 
 
 def annulus_backend(name: str) -> Candidate:
-    """The :func:`annulus.linalg.factorize` backend ``name`` (fill not exposed)."""
+    """The :func:`annulus.engine.linalg.factorize` backend ``name`` (fill not exposed)."""
 
     def candidate(A: sp.csc_matrix):
         factor = linalg.factorize(A, backend=name)
@@ -91,7 +91,7 @@ def annulus_backend(name: str) -> Candidate:
             raise RuntimeError("singular")
         return factor.solve, -1, factor.negative_pivots
 
-    candidate.__doc__ = f"annulus.linalg backend {name!r}"
+    candidate.__doc__ = f"annulus.engine.linalg backend {name!r}"
     return candidate
 
 
@@ -129,7 +129,7 @@ def direct_candidates() -> dict[str, Candidate]:
         candidates["CHOLMOD supernodal LLᵀ"] = cholmod_supernodal
         candidates["CHOLMOD simplicial LDLᵀ"] = cholmod_ldl
     for name in linalg.available_backends():
-        candidates[f"annulus.linalg backend={name}"] = annulus_backend(name)
+        candidates[f"annulus.engine.linalg backend={name}"] = annulus_backend(name)
     if pypardiso is not None:
         for mtype, label in ((11, "LU"), (2, "SPD LLᵀ"), (-2, "sym. indefinite LDLᵀ")):
             candidates[f"PARDISO mtype={mtype} ({label})"] = pardiso(mtype)

@@ -6,12 +6,12 @@ functions, which ``tests/test_tutorials.py`` runs with assertions.
 
 The steps are the ones ``annulus run`` takes, spelled out:
 
-1. a :class:`annulus.scene.Scene` holds every input (SI units, lengths in inner radii);
-2. :class:`annulus.scene.InnerLame` builds the mesh, the FvK problem with the stress-free
+1. a :class:`annulus.scenes.scene.Scene` holds every input (SI units, lengths in inner radii);
+2. :class:`annulus.scenes.scene.InnerLame` builds the mesh, the FvK problem with the stress-free
    imperfection ``w0``, and the inner-rim boundary conditions at any contraction Delta;
-3. :meth:`annulus.scene.InnerLame.follow` follows the branch of minima from Delta = 0
-   (:func:`annulus.continuation.follow` with the scene's step and tolerance settings);
-4. :func:`annulus.measurements.measure` turns a state into the paper's observables,
+3. :meth:`annulus.scenes.scene.InnerLame.follow` follows the branch of minima from Delta = 0
+   (:func:`annulus.solve.continuation.follow` with the scene's step and tolerance settings);
+4. :func:`annulus.observe.measurements.measure` turns a state into the paper's observables,
    with :func:`model.predictions` beside them.
 """
 
@@ -20,8 +20,8 @@ from __future__ import annotations
 import numpy as np
 
 import model
-from annulus.measurements import deformed_points, measure
-from annulus.scene import InnerLame, Scene
+from annulus.observe.measurements import deformed_points, measure
+from annulus.scenes import InnerLame, Scene
 
 
 def wrinkle(delta_max: float = 0.1, mode: int = 8) -> tuple[InnerLame, list[dict], np.ndarray]:

@@ -3,7 +3,7 @@
 State-independent matrices (linear membrane stiffness, bending stiffness) and
 the load vector are assembled once in the constructor; each call to
 :meth:`FvKProblem.linearize` assembles only the three state-dependent blocks,
-by default with the vectorized kernel of :mod:`annulus.assembly` (checked against
+by default with the vectorized kernel of :mod:`annulus.engine.assembly` (checked against
 the scikit-fem forms, which remain available as ``assembly="forms"``).
 """
 
@@ -49,8 +49,8 @@ class FvKProblem:
         Uniform transverse pressure ``p`` in Pa; its work ``int p w`` is subtracted.
     assembly : {"kernel", "forms"}
         How the state-dependent residual and tangent are assembled: the vectorized
-        :class:`annulus.assembly.TangentKernel` (fast, default) or the scikit-fem forms of
-        :mod:`annulus.forms` (the readable reference the kernel is tested against).
+        :class:`annulus.engine.assembly.TangentKernel` (fast, default) or the scikit-fem forms of
+        :mod:`annulus.engine.forms` (the readable reference the kernel is tested against).
     """
 
     def __init__(

@@ -2,7 +2,7 @@
 
 A stationary point is a local minimum only if ``A = T^T K T`` is positive
 definite.  The minimizer certifies this at every converged state from the
-inertia of its factorization (:mod:`annulus.linalg`).  This module supplies
+inertia of its factorization (:mod:`annulus.engine.linalg`).  This module supplies
 the *direction* needed to leave a saddle.  Sylvester's law of inertia lets us
 work with the diagonally scaled
 ``S = D^-1/2 A D^-1/2`` (unit diagonal, dimensionless spectrum) instead.  Its
@@ -20,7 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .linalg import factorize
+from ..engine.linalg import factorize
 
 
 @dataclass

@@ -4,7 +4,7 @@ Notation (all integrals over the flat reference sheet ``Omega``):
 
     eps   = sym grad u + (grad w (x) grad w - grad w0 (x) grad w0) / 2
     kappa = grad grad (w - w0)
-    N = C_Y eps,   M = C_B kappa            (plane-stress laws, :mod:`annulus.material`)
+    N = C_Y eps,   M = C_B kappa            (plane-stress laws, :mod:`annulus.engine.material`)
     E[u, w] = 1/2 int N : eps + 1/2 int M : kappa - int p w
 
 The first variation in a direction ``(v, z)`` is

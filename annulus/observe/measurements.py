@@ -1,7 +1,7 @@
 """Measure a state of the inner-Lamé scene: every observable of one load step.
 
 This module turns a state vector into the ring profiles and element energies that
-the pure-array functions of :mod:`annulus.observables` work on, and collects the
+the pure-array functions of :mod:`annulus.observe.observables` work on, and collects the
 cone-triangle predictions of :mod:`model` for the measured wavenumber.
 Definitions are in ``docs/observables.md``.
 """
@@ -14,8 +14,8 @@ import numpy as np
 
 import model
 
+from ..scenes import InnerLame
 from . import observables as obs
-from .scene import InnerLame
 
 
 def nodal_fields(setup: InnerLame, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -4,7 +4,7 @@ The state vector is ``x = [u, w]``: first the vector-Lagrange membrane DOFs,
 then the bending-element DOFs.  The energy code only asks the bending basis
 for ``grad`` and ``hess`` of ``w`` at the quadrature points, so any scikit-fem
 triangle element that provides second derivatives plugs in through
-:data:`BENDING_ELEMENTS` without touching :mod:`annulus.forms`.
+:data:`BENDING_ELEMENTS` without touching :mod:`annulus.engine.forms`.
 """
 
 from __future__ import annotations

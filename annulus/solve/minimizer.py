@@ -3,7 +3,7 @@
 Each solve minimizes ``E(T y + g)`` over the reduced unknowns ``y``:
 
 1. assemble the reduced residual ``r = T^T R`` and tangent ``A = T^T K T``;
-2. factorize ``A`` (:func:`annulus.linalg.factorize`) and solve ``A d = -r``; if
+2. factorize ``A`` (:func:`annulus.engine.linalg.factorize`) and solve ``A d = -r``; if
    ``A`` is singular or not positive definite (which the factorization reports),
    use the Levenberg–Marquardt shift ``A + mu D``, ``D = diag|A|``, raising ``mu``
    by decades until the shifted matrix is positive definite, so that ``d`` is a
@@ -32,12 +32,12 @@ from typing import Protocol
 import numpy as np
 import scipy.sparse as sp
 
-from .constraints import AffineConstraint
-from .linalg import Factorization, factorize
+from ..engine.constraints import AffineConstraint
+from ..engine.linalg import Factorization, factorize
 
 
 class EnergyProblem(Protocol):
-    """What the minimizer needs from a problem (e.g. :class:`annulus.problem.FvKProblem`).
+    """What the minimizer needs from a problem (e.g. :class:`annulus.engine.fvk.FvKProblem`).
 
     ``relax(x, constraint) -> (columns, eta)`` is an exact minimization over a
     block of reduced unknowns, applied after every accepted step.

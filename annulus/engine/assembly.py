@@ -1,6 +1,6 @@
 """Vectorized assembly of the state-dependent FvK tangent and residual.
 
-:class:`TangentKernel` is the fast twin of the decorated forms in :mod:`annulus.forms`.
+:class:`TangentKernel` is the fast twin of the decorated forms in :mod:`annulus.engine.forms`.
 ``skfem.asm`` evaluates a bilinear form once per pair of local basis functions
 (a Python loop of ``Nbfun_u x Nbfun_v`` iterations) and then converts a fresh COO
 matrix to CSR; in a Newton loop both are repeated although neither the basis nor
@@ -49,12 +49,12 @@ class TangentKernel:
     ----------
     space : FvKSpace
         Membrane and bending bases; their quadrature rules must coincide (they do
-        for :class:`~annulus.space.FvKSpace`).
+        for :class:`~annulus.engine.space.FvKSpace`).
     material : Material
         Supplies ``Y' = Y / (1 - nu^2)`` and ``nu`` of the membrane law ``C_Y``.
     K_membrane, K_bending : sparse matrix, optional
         The state-independent blocks ``int C_Y sym grad du : sym grad v`` and
-        ``int C_B grad grad dw : grad grad z``.  Assembled from :mod:`annulus.forms`
+        ``int C_B grad grad dw : grad grad z``.  Assembled from :mod:`annulus.engine.forms`
         when omitted; pass :class:`FvKProblem`'s to avoid assembling them twice.
 
     Notes

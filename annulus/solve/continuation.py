@@ -12,7 +12,7 @@ converged state ``x`` over the new admissible set,
 
 which is the Euler predictor of displacement-controlled continuation, followed
 by the exact membrane relaxation at the predicted deflection
-(:meth:`annulus.problem.FvKProblem.relax`): the linear model misses the
+(:meth:`annulus.engine.fvk.FvKProblem.relax`): the linear model misses the
 stretching that is quadratic in the change of ``w``.
 
 The linear model is only consistent to first order in the load increment, while
@@ -33,9 +33,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constraints import AffineConstraint
-from .linalg import Factorization, factorize
-from .solver import EnergyProblem, NewtonOptions, SolveResult, minimize
+from ..engine.constraints import AffineConstraint
+from ..engine.linalg import Factorization, factorize
+from .minimizer import EnergyProblem, NewtonOptions, SolveResult, minimize
 from .stability import smallest_eigenpair
 
 

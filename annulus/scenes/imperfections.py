@@ -1,0 +1,31 @@
+"""Stress-free imperfections: the reference deflection ``w0`` a scene starts from."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .scene import Scene
+
+
+def imperfection_field(scene: Scene, p: np.ndarray) -> np.ndarray:
+    """Stress-free reference deflection ``w0(x)`` in metres.
+
+    ``mode M``: ``A t cos(M theta) f(r)``; ``random``: ``A t sum_k a_k cos(k theta + phi_k) f(r)``
+    over ``k`` in ``mode_band`` with weights ``k**-slope`` normalised to unit maximum, random
+    phases and signs from ``seed``.  The radial profile ``f = (1 + (r - 1)/w) / 2`` is smooth and
+    vanishes at no boundary; it grows outward like the opening of a cone.
+    """
+    r, theta = np.hypot(p[0], p[1]), np.arctan2(p[1], p[0])
+    profile = 0.5 * (1.0 + (r - 1.0) / scene.w)
+    amplitude = scene.amplitude * scene.t
+    mode = scene.imposed_mode
+    if mode is not None:
+        return amplitude * np.cos(mode * theta) * profile
+    if scene.imperfection == "none" or amplitude == 0.0:
+        return 0.0 * r
+    rng = np.random.default_rng(scene.seed)
+    ks = np.arange(scene.mode_band[0], scene.mode_band[1] + 1)
+    weights = ks.astype(float) ** -scene.spectral_slope * rng.standard_normal(ks.size)
+    phases = rng.uniform(0, 2 * np.pi, ks.size)
+    series = sum(a * np.cos(k * theta + ph) for k, a, ph in zip(ks, weights, phases, strict=True))
+    return amplitude * series / np.sum(np.abs(weights)) * profile

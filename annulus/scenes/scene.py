@@ -1,0 +1,200 @@
+"""The inputs of an inner-Lamé run: the :class:`Scene` and how it is read from TOML.
+
+A scene is a frozen description (sheet, material, imperfection, mesh, path); it is
+checked once, when it is built, so every later stage can trust it.  The discretized
+problem it describes is :class:`annulus.scenes.inner_lame.InnerLame`.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import asdict, dataclass, fields
+from importlib import resources
+from pathlib import Path
+
+from ..engine.material import Material
+
+#: Fewest elements per wavelength 2 pi / m along the inner rim a scene accepts.
+MIN_ELEMENTS_PER_WAVELENGTH = 6
+#: Elements per wavelength (and per unit width) at which the outer-region energy of the
+#: representative sample (w = 1, t = 6.67e-4, m = 25) is within 1 % of a 48-element
+#: reference at Delta = 0.2 (``annulus bench``, docs/performance.md).
+ONE_PERCENT_RESOLUTION = 24
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Every input of an inner-Lamé run (SI units, lengths in inner radii).
+
+    Parameters
+    ----------
+    w, t, E, nu : float
+        Width, thickness, Young's modulus and Poisson ratio.
+    delta_max : float
+        Final contraction of the inner rim (paper: 0.267).
+    imperfection : str
+        ``"mode M"``, ``"random"`` or ``"none"``.
+    amplitude : float
+        Imperfection amplitude in units of ``t``.
+    seed : int
+        Seed of the ``random`` imperfection.
+    mode_band : tuple of int
+        Azimuthal modes ``[m_lo, m_hi]`` of the ``random`` imperfection.
+    spectral_slope : float
+        Mode weights of ``random`` scale as ``k**-spectral_slope``.
+    n_r, n_theta : int
+        Element rows across the width and columns around the circle.
+    grading : float
+        Radial grading toward the inner rim, in [0, 1).
+    membrane_order : int
+        Lagrange order of the membrane (3: no membrane locking, docs/theory.md).
+    first_step, max_step : float
+        First and largest contraction increment.
+    elements_per_wavelength : int, optional
+        With a ``mode M`` imperfection, set the mesh from the wavelength instead of
+        ``n_r``/``n_theta``: ``n_theta = N M`` and ``n_r = max(2, round(N w))``.
+        :data:`ONE_PERCENT_RESOLUTION` reaches 1 % on the outer-region energy of the
+        representative sample (docs/performance.md).
+    sector : int, optional
+        Simulate ``sector`` wavelengths of a ``mode M`` scene with cyclic symmetry
+        (``M`` must be a multiple of it, and ``n_theta`` of ``M / sector``); energies
+        are reported for the full annulus.
+    """
+
+    w: float = 1.0
+    t: float = 2.67e-3
+    E: float = 0.907125e6
+    nu: float = 0.475
+    delta_max: float = 0.267
+    imperfection: str = "mode 12"
+    amplitude: float = 5.0
+    seed: int = 0
+    mode_band: tuple[int, int] = (2, 40)
+    spectral_slope: float = 0.0
+    n_r: int = 10
+    n_theta: int = 192
+    grading: float = 0.0
+    membrane_order: int = 3
+    first_step: float = 1e-4
+    max_step: float = 0.02
+    elements_per_wavelength: int | None = None
+    sector: int | None = None
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, float) and not math.isfinite(value):
+                raise ValueError(f"{f.name} must be finite, got {value}")
+        Material(self.E, self.nu, self.t)
+        if self.w <= 0:
+            raise ValueError(f"w (width) must be > 0, got {self.w}")
+        if self.t >= self.w:
+            raise ValueError(f"t (thickness) must be < w = {self.w}, got {self.t}")
+        if not 0 < self.delta_max < 1:
+            raise ValueError(f"delta_max must lie in (0, 1), got {self.delta_max}")
+        if self.n_r < 2 or self.n_theta < 8:
+            raise ValueError(f"mesh needs n_r >= 2 and n_theta >= 8, got {self.n_r}x{self.n_theta}")
+        if self.amplitude < 0:
+            raise ValueError(f"amplitude must be >= 0 (units of t), got {self.amplitude}")
+        if not 0 < self.first_step <= self.max_step:
+            raise ValueError("need 0 < first_step <= max_step")
+        lo, hi = self.mode_band
+        if not 2 <= lo <= hi:
+            raise ValueError(f"mode_band must satisfy 2 <= m_lo <= m_hi, got {self.mode_band}")
+        mode = self.imposed_mode
+        if self.elements_per_wavelength is not None:
+            if mode is None or self.elements_per_wavelength < MIN_ELEMENTS_PER_WAVELENGTH:
+                raise ValueError(
+                    "elements_per_wavelength needs a 'mode M' imperfection and a value >= "
+                    f"{MIN_ELEMENTS_PER_WAVELENGTH}, got {self.elements_per_wavelength}"
+                )
+            n = self.elements_per_wavelength
+            object.__setattr__(self, "n_theta", n * mode)
+            object.__setattr__(self, "n_r", max(2, round(n * self.w)))
+        if self.sector is not None:
+            if mode is None:
+                raise ValueError("sector needs a 'mode M' imperfection: the symmetry is 2 pi / M")
+            if self.sector < 1 or mode % self.sector or self.n_theta % (mode // self.sector):
+                raise ValueError(
+                    f"sector = {self.sector} must divide the mode {mode}, and mode/sector = "
+                    f"{mode / self.sector:g} must divide n_theta = {self.n_theta}"
+                )
+        if mode is not None and self.n_theta / mode < MIN_ELEMENTS_PER_WAVELENGTH:
+            raise ValueError(
+                f"n_theta = {self.n_theta} gives {self.n_theta / mode:.1f} elements per "
+                f"wavelength of mode {mode}; at least {MIN_ELEMENTS_PER_WAVELENGTH} are needed"
+            )
+
+    @property
+    def imposed_mode(self) -> int | None:
+        """The mode of a ``"mode M"`` imperfection, else None."""
+        kind, *rest = self.imperfection.split()
+        if kind == "mode":
+            if len(rest) != 1 or not rest[0].isdigit() or int(rest[0]) < 2:
+                raise ValueError(f"imperfection 'mode M' needs an integer M >= 2, got {rest}")
+            return int(rest[0])
+        if kind not in ("random", "none") or rest:
+            raise ValueError(
+                f"imperfection must be 'mode M', 'random' or 'none', got {self.imperfection!r}"
+            )
+        return None
+
+    @property
+    def material(self) -> Material:
+        """The scene's :class:`Material`."""
+        return Material(self.E, self.nu, self.t)
+
+    def to_dict(self) -> dict:
+        """All inputs with defaults filled in (JSON-serializable)."""
+        d = asdict(self)
+        d["mode_band"] = list(self.mode_band)
+        return d
+
+
+def default_scene_table() -> dict:
+    """The packaged ``default.toml`` as a dict."""
+    text = resources.files("annulus.scenes").joinpath("default.toml").read_text()
+    return tomllib.loads(text)
+
+
+def load_scene(path: str | Path | None = None, overrides: dict | None = None) -> Scene:
+    """Build a :class:`Scene` from the defaults, a TOML file and command-line overrides.
+
+    Raises
+    ------
+    ValueError
+        Unknown keys, a missing or malformed file, or out-of-range values.
+    """
+    table = default_scene_table()
+    if path is not None:
+        try:
+            table.update(tomllib.loads(Path(path).read_text()))
+        except FileNotFoundError:
+            raise ValueError(f"scene file {path} does not exist") from None
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+            raise ValueError(f"scene file {path} is not valid TOML: {err}") from None
+    table.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    known = {f.name for f in fields(Scene)}
+    unknown = sorted(set(table) - known)
+    if unknown:
+        raise ValueError(f"unknown scene keys {unknown}; known keys are {sorted(known)}")
+    return Scene(**{key: _typed(key, value) for key, value in table.items()})
+
+
+def _typed(key: str, value):
+    """``value`` checked against the type of the Scene field ``key`` (ints are valid floats)."""
+    default = {f.name: f.default for f in fields(Scene)}[key]
+    if key == "sector" and value is None:
+        return None
+    expected = type(default) if default is not None else int
+    if expected is float and isinstance(value, int | float) and not isinstance(value, bool):
+        return float(value)
+    if expected is tuple:
+        if (isinstance(value, list | tuple) and len(value) == 2
+                and all(isinstance(v, int) and not isinstance(v, bool) for v in value)):
+            return tuple(value)
+        raise ValueError(f"{key} must be a pair of integers [m_lo, m_hi], got {value!r}")
+    if isinstance(value, expected) and not isinstance(value, bool):
+        return value
+    raise ValueError(f"{key} must be of type {expected.__name__}, got {value!r}")
