@@ -12,6 +12,9 @@ import math
 import sys
 from collections.abc import Sequence
 
+#: Result folder of ``annulus run`` without ``--out``.
+DEFAULT_OUT = "runs/default"
+
 
 class UsageError(Exception):
     """Bad user input: reported as one line with exit code 2."""
@@ -43,7 +46,11 @@ def _validate_cylinder(args: argparse.Namespace) -> int:
         raise UsageError(str(err)) from None
     if args.t >= 1.0:
         raise UsageError(f"t (thickness) must be < the sheet width 1 m, got {args.t}")
-    out = run(CylinderCase(material=material, membrane_order=args.order))
+    try:
+        out = run(CylinderCase(material=material, membrane_order=args.order))
+    except RuntimeError as err:  # valid input the solver cannot roll up: a failure, not misuse
+        print(f"annulus: validate cylinder did not converge: {err}", file=sys.stderr)
+        return 1
     record = {
         "energy": out.energy,
         "exact": out.exact,
@@ -63,29 +70,83 @@ def _validate_cylinder(args: argparse.Namespace) -> int:
     return 0
 
 
+def _surface_path(text: str):
+    """``--surface``: a file whose suffix meshio writes, in a folder that exists."""
+    from pathlib import Path
+
+    import meshio
+
+    path = Path(text)
+    if path.suffix.lower() not in meshio.extension_to_filetypes:
+        raise UsageError(f"--surface {text}: unknown file type {path.suffix!r}; use e.g. .vtu, "
+                         ".vtk, .obj, .stl or .ply")
+    if not path.parent.is_dir():
+        raise UsageError(f"--surface {text}: folder {path.parent} does not exist")
+    return path
+
+
 def _model(args: argparse.Namespace) -> int:
     import model
 
+    from .scenes.scene import check_contraction, check_sheet
+
     if args.m != int(args.m):
         raise UsageError(f"--m must be an integer wavenumber, got {args.m}")
+    surface = _surface_path(args.surface) if args.surface else None
     try:
+        check_contraction(args.delta)
+        if args.t is not None:
+            check_sheet(args.w, args.t, args.E, args.nu)
         record = model.predictions(args.delta, args.w, int(args.m), t=args.t, E=args.E, nu=args.nu)
-        if args.surface:
-            model.surface(args.delta, args.w, int(args.m)).write(args.surface)
+        shape = model.surface(args.delta, args.w, int(args.m)) if surface else None
     except ValueError as err:
         raise UsageError(str(err)) from None
+    if shape is not None:
+        try:
+            shape.write(surface)
+        except OSError as err:
+            raise UsageError(f"--surface {surface}: {err.strerror}") from None
     print(json.dumps(record) if args.json else model.format_predictions(record))
     return 0
 
 
 _RUN_FLAGS = {
-    "w": float, "t": float, "E": float, "nu": float, "delta_max": float,
-    "imperfection": str, "amplitude": float, "seed": int, "n_r": int, "n_theta": int,
-    "grading": float, "sector": int, "elements_per_wavelength": int,
+    "w": (float, "annulus width (inner radii, m)"),
+    "t": (float, "thickness (m)"),
+    "E": (float, "Young's modulus (Pa)"),
+    "nu": (float, "Poisson ratio"),
+    "delta_max": (float, "final contraction Delta of the inner rim (inner radii)"),
+    "imperfection": (str, "'mode M', 'random' or 'none'"),
+    "amplitude": (float, "imperfection amplitude (units of t)"),
+    "seed": (int, "seed of the random imperfection (>= 0)"),
+    "n_r": (int, "element rows across the width"),
+    "n_theta": (int, "element columns around the full circle"),
+    "grading": (float, "radial grading toward the inner rim, in [0, 1)"),
+    "sector": (int, "simulate this many wavelengths of a 'mode M' scene (cyclic symmetry)"),
+    "elements_per_wavelength": (int, "set n_theta = N M, n_r = N w from the mode M"),
 }
 
 
+def _run_help(key: str, text: str, defaults: dict) -> str:
+    if key in defaults and defaults[key] is not None:
+        return f"{text} (default: {defaults[key]})"
+    if key == "sector":
+        return f"{text}; without a mesh: {_one_percent()} elements per wavelength (default: off)"
+    return f"{text} (default: off)"
+
+
+def _one_percent() -> int:
+    from .scenes.scene import ONE_PERCENT_RESOLUTION
+
+    return ONE_PERCENT_RESOLUTION
+
+
+def _sigterm(signum, frame):
+    raise KeyboardInterrupt  # a batch scheduler's or timeout's stop: saved like Ctrl-C
+
+
 def _run(args: argparse.Namespace) -> int:
+    import signal
     from pathlib import Path
 
     from .io import check_folder
@@ -96,23 +157,30 @@ def _run(args: argparse.Namespace) -> int:
     resume = None
     if args.resume is not None:
         given = [key for key, value in overrides.items() if value is not None]
-        if given or args.scene is not None:
-            raise UsageError(f"--resume continues a run with its own inputs; drop {given}")
+        if given or args.scene is not None or args.overwrite:
+            dropped = given + (["scene"] if args.scene else []) + (
+                ["--overwrite"] if args.overwrite else [])
+            raise UsageError(f"--resume continues a run with its own inputs; drop {dropped}")
+        if args.out is not None and Path(args.out).resolve() != Path(args.resume).resolve():
+            raise UsageError(f"--resume continues the run in its own folder {args.resume}; "
+                             f"drop --out {args.out}")
         folder = Path(args.resume)
         try:
             resume = load_checkpoint(folder)
             scene = load_scene(None, resume[0]["params"])
         except ValueError as err:
             raise UsageError(str(err)) from None
+        done = len(resume[0]["steps"])
     else:
+        notes: list[str] = []
         try:
-            scene = load_scene(args.scene, overrides)
+            scene = load_scene(args.scene, overrides, notes)
+            folder = check_folder(Path(args.out or DEFAULT_OUT), args.overwrite)
         except ValueError as err:
             raise UsageError(str(err)) from None
-        try:
-            folder = check_folder(Path(args.out), args.overwrite)
-        except ValueError as err:
-            raise UsageError(str(err)) from None
+        for note in notes:
+            print(f"annulus: {note}", file=sys.stderr)
+        done = 0
     bar = None
     if not args.quiet:
         from tqdm import tqdm
@@ -122,24 +190,33 @@ def _run(args: argparse.Namespace) -> int:
             "{l_bar}{bar}| Delta {n:.4f}/{total:.3f} [{elapsed}<{remaining}{postfix}]"))
 
     def progress(step, measured):
+        seen.append(step)
         if bar is not None:
             bar.update(step.load - bar.n)
-            bar.set_postfix(step=len(seen) + 1, newton=step.solve.iterations,
+            bar.set_postfix(step=done + len(seen), newton=step.solve.iterations,
                             E=f"{step.solve.energy:.3e}", m=measured["m"])
-        seen.append(step)
 
     seen: list = []
+    previous = signal.signal(signal.SIGTERM, _sigterm)
     try:
         record = run_scene(scene, folder, overwrite=args.overwrite, progress=progress,
                            resume=resume)
     except KeyboardInterrupt:
         if bar is not None:
             bar.close()
-        print(f"annulus: interrupted; the accepted steps are saved in {folder}; "
-              f"continue with: annulus run --resume {folder}", file=sys.stderr)
+        if done + len(seen) == 0:
+            print("annulus: interrupted before the first step was accepted; nothing was saved",
+                  file=sys.stderr)
+        else:
+            print(f"annulus: interrupted; the accepted steps are saved in {folder}; "
+                  f"continue with: annulus run --resume {folder}", file=sys.stderr)
         return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     if bar is not None:
         bar.close()
+    for warning in record["warnings"]:
+        print(f"annulus: warning: {warning}", file=sys.stderr)
     if record["status"] != "complete":
         print(f"annulus: run failed: {record['reason']} (results so far in {folder})",
               file=sys.stderr)
@@ -147,7 +224,8 @@ def _run(args: argparse.Namespace) -> int:
     last = record["steps"][-1]
     print(f"{folder}: {len(record['steps'])} steps, Delta = {last['delta']:.4g}, m = {last['m']}, "
           f"alpha_in = {last['alpha_in']:.4f}, alpha_out = {last['alpha_out']:.4f} rad, "
-          f"energy = {last['energy_total']:.4e} J, wall {record['timing']['wall_s']:.1f} s")
+          f"energy = {last['energy_total']:.4e} J (full annulus), "
+          f"wall {record['timing']['wall_s']:.1f} s")
     return 0
 
 
@@ -194,12 +272,20 @@ def build_parser() -> argparse.ArgumentParser:
     predict.add_argument("--surface", default=None, help="write the 3-D surface (e.g. out.vtu)")
     predict.set_defaults(handler=_model)
 
-    run = commands.add_parser("run", help="run an inner-Lame scene (default: the packaged one)")
+    from .scenes.scene import Scene, default_scene_table
+
+    defaults = {**Scene().to_dict(), **default_scene_table()}
+    run = commands.add_parser(
+        "run", help="run an inner-Lame scene (default: the packaged one)",
+        description="Run an inner-Lame scene. Flags override the scene file, which overrides "
+        "the packaged default scene (defaults shown); lengths are in inner radii (1 m), "
+        "SI units otherwise.")
     run.add_argument("scene", nargs="?", default=None, help="scene file (TOML)")
-    for key, kind in _RUN_FLAGS.items():
+    for key, (kind, text) in _RUN_FLAGS.items():
         flag = "--" + key.replace("_", "-")
-        run.add_argument(flag, dest=key, type=_finite if kind is float else kind, default=None)
-    run.add_argument("--out", default="runs/default", help="result folder")
+        run.add_argument(flag, dest=key, type=_finite if kind is float else kind, default=None,
+                         help=_run_help(key, text, defaults))
+    run.add_argument("--out", default=None, help=f"result folder (default: {DEFAULT_OUT})")
     run.add_argument("--overwrite", action="store_true", help="replace a previous run in --out")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument("--resume", default=None, metavar="DIR",

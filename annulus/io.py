@@ -56,26 +56,52 @@ def _jsonable(value):
     return value
 
 
+#: The files a run writes into its folder; ``--overwrite`` removes exactly these.
+RUN_FILES = ("result.json", "state.npz", "final.vtu", "final.npz", "shape.png", "top.png",
+             "energy.png", "slopes.png")
+
+
 def check_folder(path: Path, overwrite: bool) -> Path:
-    """Refuse a run folder that is a file, or holds another run unless ``overwrite``.
+    """Refuse a run folder that is a file, cannot be written, or holds another run.
+
+    Nothing is created: the folder is made by :func:`prepare_folder` once there is
+    something to write.
 
     Raises
     ------
     ValueError
-        If ``path`` is a file, or holds a ``result.json`` and ``overwrite`` is False.
+        If ``path`` is a file, the folder or its nearest existing parent is not a writable
+        folder, or it holds a ``result.json`` and ``overwrite`` is False.
     """
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise ValueError(f"output path {path} exists and is not a folder")
+    existing = path
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir():
+        raise ValueError(f"output path {path} cannot be created: {existing} is not a folder")
+    try:  # the one reliable test of writability (permissions, read-only mounts, root)
+        fd, probe = tempfile.mkstemp(dir=existing, prefix=".annulus-probe-")
+    except OSError as err:
+        raise ValueError(f"output folder {path} cannot be written in {existing}: "
+                         f"{err.strerror}") from None
+    os.close(fd)
+    os.unlink(probe)
     if (path / "result.json").exists() and not overwrite:
         raise ValueError(f"output folder {path} holds another run; pass --overwrite to replace it")
     return path
 
 
 def prepare_folder(path: Path, overwrite: bool) -> Path:
-    """:func:`check_folder`, then create the folder."""
+    """:func:`check_folder`, then create the folder, removing a previous run's :data:`RUN_FILES`.
+
+    Other files in the folder are left alone.
+    """
     path = check_folder(path, overwrite)
     path.mkdir(parents=True, exist_ok=True)
+    for name in RUN_FILES:
+        (path / name).unlink(missing_ok=True)
     return path
 
 

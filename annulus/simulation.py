@@ -16,12 +16,15 @@ from pathlib import Path
 import numpy as np
 
 from . import io, plots
+from .observe import validity
 from .observe.measurements import deformed_points, measure, nodal_fields
 from .scenes import InnerLame, Scene
+from .scenes.symmetry import rotate_copies
 from .solve.continuation import PathFailure, PathState, Step
 
 
-def _step_record(step: Step, measured: dict) -> dict:
+def _step_record(step: Step, measured: dict, copies: int) -> dict:
+    """One step's record; ``copies`` scales a sector's energy to the full annulus."""
     return {
         **measured,
         "converged": step.solve.converged,
@@ -32,7 +35,7 @@ def _step_record(step: Step, measured: dict) -> dict:
         "saddle_escapes": step.saddle_escapes,
         "snap": step.snap,
         "marginal": step.marginal,
-        "energy_total": step.solve.energy,
+        "energy_total": copies * step.solve.energy,
     }
 
 
@@ -55,8 +58,9 @@ def save_fields(setup: InnerLame, x: np.ndarray, folder: Path, name: str) -> Non
     """Write ``name.vtu`` (ParaView) and ``name.npz`` (reload) for state ``x``."""
     u, w = nodal_fields(setup, x)
     energies = setup.problem.element_energies(x)
-    area = setup.space.bending_basis.dx.sum(axis=1)
-    eps = setup.problem.fields(x).eps.mean(axis=-1)
+    dx = setup.space.bending_basis.dx
+    area = dx.sum(axis=1)
+    eps = (setup.problem.fields(x).eps * dx).sum(axis=-1) / area  # quadrature-weighted mean
     points = np.vstack([setup.mesh.p, np.zeros(setup.mesh.p.shape[1])])
     io.write_vtu(
         folder / f"{name}.vtu", points, setup.mesh.t,
@@ -118,12 +122,18 @@ def run_scene(
 ) -> dict:
     """Run ``scene`` and write its results into ``folder``.
 
+    The folder is created (and, with ``overwrite``, cleared of a previous run's files,
+    :data:`annulus.io.RUN_FILES`) only when the first step is accepted or the run fails,
+    so a run stopped before its first step leaves nothing behind and loses nothing.
+
     Parameters
     ----------
     scene : Scene
         The inputs.
     folder : Path
         Result folder; refused if it holds another run, unless ``overwrite`` or ``resume``.
+    overwrite : bool
+        Replace a previous run in ``folder``.
     progress : callable, optional
         Called with each accepted step and its measurements.
     resume : tuple, optional
@@ -132,57 +142,92 @@ def run_scene(
     Returns
     -------
     dict
-        The final ``result.json`` record; its ``status`` is ``complete`` or ``failed``.
-        On Ctrl-C the record is saved as ``interrupted`` and KeyboardInterrupt re-raised.
+        The final ``result.json`` record; its ``status`` is ``complete`` or ``failed``, and
+        ``warnings`` lists where the results leave their range of validity
+        (:mod:`annulus.observe.validity`).  On KeyboardInterrupt the record is saved as
+        ``interrupted`` with the fields and plots of the last accepted step, and the
+        exception re-raised.
     """
     tic = time.perf_counter()
-    folder = io.prepare_folder(folder, overwrite or resume is not None)
+    folder = io.check_folder(folder, overwrite or resume is not None)
     setup = InnerLame(scene)
     if resume is None:
         record = {"schema": io.SCHEMA, "status": "running", "reason": "",
-                  "params": scene.to_dict(), "steps": [], "snaps": [], "timing": {"wall_s": 0.0}}
+                  "params": scene.to_dict(), "steps": [], "snaps": [], "warnings": [],
+                  "timing": {"wall_s": 0.0}}
         start = None
     else:
         record, start = resume
         record["status"], record["reason"] = "running", ""
     previous_wall = record["timing"]["wall_s"]
+    last = {"x": None if start is None else start.states[-1]}
+
+    def open_folder() -> None:
+        if resume is None and not last.get("opened"):
+            io.prepare_folder(folder, overwrite)
+            last["opened"] = True
 
     def on_step(step: Step) -> None:
         measured = measure(setup, step.x, step.load)
-        record["steps"].append(_step_record(step, measured))
+        record["steps"].append(_step_record(step, measured, setup.copies))
         record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
+        open_folder()
         _save_checkpoint(folder, record, step.path)
+        last["x"] = step.x
         if progress is not None:
             progress(step, measured)
 
     try:
-        steps = setup.follow(on_step, start)
+        setup.follow(on_step, start)
         record["status"] = "complete"
-        final = steps[-1].x if steps else start.states[-1]
     except PathFailure as failure:
         record["status"], record["reason"] = "failed", str(failure)
-        final = failure.steps[-1].x if failure.steps else None
+        open_folder()
     except KeyboardInterrupt:
+        if last["x"] is None:
+            raise  # nothing accepted, nothing written
         record["status"] = "interrupted"
         record["reason"] = f"interrupted; continue with: annulus run --resume {folder}"
-        record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
-        io.write_json(folder / "result.json", record)
+        record["timing"]["wall_s"] = previous_wall
+        _finish(setup, record, folder, last["x"], tic)
         raise
+    record["timing"]["wall_s"] = previous_wall
+    return _finish(setup, record, folder, last["x"], tic)
+
+
+def _finish(setup: InnerLame, record: dict, folder: Path, x: np.ndarray | None,
+            tic: float) -> dict:
+    """Snaps, validity warnings, ``result.json``, then the fields and plots of state ``x``.
+
+    ``result.json`` is written before the plots, so a second interruption while plotting
+    loses no record; it is rewritten with the final wall time afterwards.
+    """
     record["snaps"] = _snaps(record["steps"])
-    if final is not None:
-        save_fields(setup, final, folder, "final")
-        _figures(setup, final, record, folder)
-    record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
+    record["warnings"] = validity.warnings(setup.scene, record["steps"])
+    wall = record["timing"]["wall_s"]
+    record["timing"]["wall_s"] = wall + time.perf_counter() - tic
     io.write_json(folder / "result.json", record)
+    if x is not None:
+        save_fields(setup, x, folder, "final")
+        _figures(setup, x, record, folder)
+        record["timing"]["wall_s"] = wall + time.perf_counter() - tic
+        io.write_json(folder / "result.json", record)
     return record
 
 
+def full_annulus(setup: InnerLame, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Points ``(3, n)`` and triangles of the whole annulus; a sector is rotated into place."""
+    n = points.shape[1]
+    triangles = np.hstack([setup.mesh.t + k * n for k in range(setup.copies)])
+    return rotate_copies(points, setup.copies), triangles
+
+
 def _figures(setup: InnerLame, x: np.ndarray, record: dict, folder: Path) -> None:
-    points = deformed_points(setup, x)
+    points, triangles = full_annulus(setup, deformed_points(setup, x))
     last = record["steps"][-1]
     scene = setup.scene
-    title = f"w = {scene.w:g}, t = {scene.t:g}, Delta = {last['delta']:.3g}, m = {last['m']}"
-    plots.shape_3d(points, setup.mesh.t, folder / "shape.png", title)
-    plots.top_view(points, setup.mesh.t, folder / "top.png", title)
+    title = f"w = {scene.w:g}, t = {scene.t:g}, $\\Delta$ = {last['delta']:.3g}, m = {last['m']}"
+    plots.shape_3d(points, triangles, folder / "shape.png", title)
+    plots.top_view(points, triangles, folder / "top.png", title)
     plots.energy_curves(record["steps"], folder / "energy.png")
     plots.slope_curves(record["steps"], setup.scene.w, folder / "slopes.png")

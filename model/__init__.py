@@ -6,7 +6,7 @@ angles in radians. Depends on numpy and scipy only (meshio is imported lazily fo
 See ``docs/model.md``.
 """
 
-from model.cone import ConeSolution, cone, rho_c_approx
+from model.cone import ConeSolution, cone, rho_c_approx, scallop_threshold
 from model.energy import (
     bending_energy,
     curvature_energy,
@@ -47,6 +47,7 @@ __all__ = [
     "predictions",
     "residual_strain",
     "rho_c_approx",
+    "scallop_threshold",
     "sinusoidal_strain_ratio",
     "splay",
     "surface",

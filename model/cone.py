@@ -9,7 +9,7 @@ import numpy as np
 from model import _validate as v
 from model.geometry import alpha_out, flat_geometry, inverse_one_minus_sinc
 
-__all__ = ["ConeSolution", "cone", "rho_c_approx"]
+__all__ = ["ConeSolution", "cone", "rho_c_approx", "scallop_threshold"]
 
 
 @dataclass(frozen=True)
@@ -143,3 +143,44 @@ def rho_c_approx(delta: float | np.ndarray, w: float, m: int) -> float | np.ndar
     if np.any(d == 0):
         raise ValueError("rho_c_approx diverges at delta = 0 (alpha_out = 0: the arc is flat)")
     return v.scalar_or_array(np.pi * (1.0 + g.w) / (4 * g.m * np.asarray(alpha_out(d, g.w))), delta)
+
+
+def scallop_threshold(w: float, m: int) -> float:
+    r"""Smallest :math:`\Delta` at which the scallop-corrected cone exists.
+
+    Below it the arc :math:`\pi(1+w)/m` spanning the apex chord would need
+    :math:`\rho_c > R_f` (see :func:`cone`); as :math:`\Delta` falls to it,
+    :math:`\sin\beta \to 1` and the scalloped cone's bending energy falls to zero, while
+    the exact isometric cone that :func:`model.predictions` uses below it has a finite
+    energy, so the model's energy curve is discontinuous there.  Found by bisection on
+    the existence of the cone (the chord, hence :math:`\rho_c`, decreases monotonically
+    with :math:`\Delta`), to 1e-12.
+
+    Parameters
+    ----------
+    w : float
+        Annulus width.
+    m : int
+        Wavenumber ``>= m_min(w)``.
+
+    Returns
+    -------
+    float
+        The threshold; 0 if the cone exists for every :math:`\Delta > 0`.
+    """
+    g = flat_geometry(w, m)
+
+    def exists(delta: float) -> bool:
+        try:
+            cone(delta, g.w, g.m, scallop=True)
+        except ValueError:
+            return False
+        return True
+
+    lo, hi = 0.0, 1.0
+    if exists(1e-15):
+        return 0.0
+    while hi - lo > 1e-12:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if exists(mid) else (mid, hi)
+    return hi

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from model import _validate as v
-from model.cone import cone, rho_c_approx
+from model.cone import cone, rho_c_approx, scallop_threshold
 from model.energy import (
     bending_energy,
     bending_modulus,
@@ -48,6 +48,7 @@ PREDICTION_UNITS: dict[str, tuple[str, str]] = {
     "cone_strain": ("-", "(phi_t - phi_f)/phi_f"),
     "cone_strain_approx": ("-", "-delta/(1+w), Eq. SI_epsilonCone"),
     "scallop": ("-", "1 if the cone keys use the chi correction, 0 if it has no solution"),
+    "delta_scallop": ("R", "smallest delta with a chi-corrected cone; energies jump there"),
     "rho_c": ("R", "cone rim radius"),
     "phi_c": ("rad", "cone rim angular extent"),
     "beta": ("rad", "cone half-opening angle"),
@@ -146,6 +147,7 @@ def predictions(
         "cone_strain": cone_strain(d, g.w, g.m),
         "cone_strain_approx": cone_strain(d, g.w, g.m, approx=True),
         "scallop": int(scallop),
+        "delta_scallop": scallop_threshold(g.w, g.m),
         "rho_c": c.rho_c,
         "phi_c": c.phi_c,
         "beta": c.beta,

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from annulus.cli import main
-from annulus.observe.measurements import element_rings, measure
+from annulus.observe.measurements import measure
 from annulus.scenes import InnerLame, Scene
 
 TINY = ["--w", "0.5", "--t", "5e-3", "--n-r", "3", "--n-theta", "48", "--delta-max", "0.003",
@@ -18,8 +18,12 @@ def _state(setup, u_fun, w_fun):
 
 
 def test_measure_synthetic_mode_and_energy_density():
-    """w = A cos(m theta) r gives m; a parabolic cylinder w = k x^2/2 has density B k^2/2."""
-    scene = Scene(w=0.5, t=5e-3, n_r=4, n_theta=96, imperfection="none")
+    """w = A cos(m theta) r gives m; a parabolic cylinder w = k x^2/2 has density B k^2/2.
+
+    The outer region r - 1 >= w/4 = 0.125 cuts the second of six element rows: its area in
+    the mesh is the outer polygon's, (N/2) R^2 sin(2 pi/N), less the disk's, pi (1 + w/4)^2.
+    """
+    scene = Scene(w=0.5, t=5e-3, n_r=6, n_theta=96, imperfection="none")
     setup = InnerLame(scene)
     zero = lambda p: 0 * p  # noqa: E731
     x = _state(setup, zero, lambda p: 0.01 * np.cos(7 * np.arctan2(p[1], p[0])))
@@ -29,11 +33,11 @@ def test_measure_synthetic_mode_and_energy_density():
     x = _state(setup, zero, lambda p: kappa * p[0] ** 2 / 2)
     record = measure(setup, x, 0.01)
     area = setup.space.bending_basis.dx.sum(axis=1)
-    outer = setup.radii[element_rings(setup)] - 1 >= scene.w / 4
+    outer_area = 48 * 1.5**2 * np.sin(2 * np.pi / 96) - np.pi * 1.125**2
     B = scene.material.B
     assert record["energy"]["bending"] == pytest.approx(0.5 * B * kappa**2 * area.sum(), rel=1e-10)
     assert record["energy"]["bending_outer"] == pytest.approx(
-        0.5 * B * kappa**2 * area[outer].sum(), rel=1e-10
+        0.5 * B * kappa**2 * outer_area, rel=1e-10
     )
     assert sum(record["ring_energy"]) == pytest.approx(
         record["energy"]["bending"] + record["energy"]["stretching"], rel=1e-12

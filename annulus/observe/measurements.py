@@ -38,6 +38,62 @@ def element_rings(setup: InnerLame) -> np.ndarray:
     return np.searchsorted(setup.radii, np.hypot(*centroid)) - 1
 
 
+def disk_overlap_area(vertices: np.ndarray, radius: float) -> np.ndarray:
+    """Area of each triangle inside the disk ``|x| <= radius`` centred on the origin (exact).
+
+    The disk and the triangle ``(A, B, C)`` overlap in the signed sum, over the edges
+    ``P -> Q``, of the overlap of the disk with the triangle ``(0, P, Q)``.  Each edge is
+    split where it crosses the circle; a piece inside the disk contributes the triangle
+    area ``(P x Q) / 2``, a piece outside the circular sector ``radius^2 angle(P, Q) / 2``.
+
+    Parameters
+    ----------
+    vertices : ndarray, shape (2, 3, n)
+        Vertex coordinates of ``n`` triangles.
+    radius : float
+        Disk radius.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+    """
+    total = np.zeros(vertices.shape[-1])
+    for k in range(3):
+        P, Q = vertices[:, k], vertices[:, (k + 1) % 3]
+        d = Q - P
+        a, b = np.sum(d * d, axis=0), 2 * np.sum(P * d, axis=0)
+        c = np.sum(P * P, axis=0) - radius**2
+        disc = b * b - 4 * a * c
+        root = np.sqrt(np.maximum(disc, 0.0))
+        cuts = [np.zeros_like(a), np.clip((-b - root) / (2 * a), 0, 1),
+                np.clip((-b + root) / (2 * a), 0, 1), np.ones_like(a)]
+        cuts[1] = np.where(disc > 0, cuts[1], 0.0)
+        cuts[2] = np.where(disc > 0, cuts[2], 0.0)
+        for s0, s1 in zip(cuts[:-1], cuts[1:], strict=True):
+            U, V = P + s0 * d, P + s1 * d
+            cross = U[0] * V[1] - U[1] * V[0]
+            inside = np.sum((0.5 * (U + V)) ** 2, axis=0) < radius**2
+            sector = 0.5 * radius**2 * np.arctan2(cross, np.sum(U * V, axis=0))
+            total += np.where(inside, 0.5 * cross, sector)
+    A, B, C = (vertices[:, k] for k in range(3))
+    orientation = np.sign((B[0] - A[0]) * (C[1] - A[1]) - (B[1] - A[1]) * (C[0] - A[0]))
+    return orientation * total
+
+
+def outer_fraction(setup: InnerLame) -> np.ndarray:
+    """Fraction of each element's area in the outer region ``r - 1 >= w/4`` (Fig. 5's region).
+
+    Whole elements beyond the circle count 1, elements inside it 0, and the row the circle
+    cuts its exact share (:func:`disk_overlap_area`), so the region does not depend on the
+    mesh rows: the outer energy is the integral of the element energy densities over it.
+    """
+    vertices = setup.mesh.p[:, setup.mesh.t]
+    A, B, C = (vertices[:, k] for k in range(3))
+    area = 0.5 * np.abs((B[0] - A[0]) * (C[1] - A[1]) - (B[1] - A[1]) * (C[0] - A[0]))
+    inside = disk_overlap_area(vertices, 1.0 + setup.scene.w / 4)
+    return np.clip(1.0 - inside / area, 0.0, 1.0)
+
+
 def hoop_strain(setup: InnerLame, x: np.ndarray, ring: int) -> float:
     """Area-weighted mean FvK hoop strain ``e_theta . eps . e_theta`` over element ring ``ring``.
 
@@ -73,9 +129,10 @@ def measure(setup: InnerLame, x: np.ndarray, delta: float) -> dict:
         ``radial_strain``, ``strain_theta_outer`` (FvK hoop strain of the outermost element
         ring), ``bond_strain_theta_outer`` (3-D bond-length change of the ring just inside
         the rim, the paper's Abaqus measure), ``kappa_sq_outer`` (``int kappa^2 ds`` on the
-        outer rim) and ``kappa_n_sq_outer`` (the same less the projected circle's
-        ``4 pi^2 / L_xy``, an estimate of ``int kappa_N^2 ds``), ``energy`` (``bending``,
-        ``stretching`` and their ``_outer`` parts for ``r - 1 >= w/4``), ``ring_energy``
+        outer rim) and ``kappa_n_sq_outer`` (the same for the rim with heights ``w - w0``,
+        less the projected circle's ``4 pi^2 / L_xy``: an estimate of ``int kappa_N^2 ds``
+        relative to the reference shape), ``energy`` (``bending``, ``stretching`` and their
+        ``_outer`` parts over ``r - 1 >= w/4``, :func:`outer_fraction`), ``ring_energy``
         (per element ring), ``height_mid`` and ``model``
         (predictions for the measured ``m``, or None where the model does not apply).
         Rings of a sector are completed by rotation and energies scaled to the full annulus.
@@ -91,11 +148,16 @@ def measure(setup: InnerLame, x: np.ndarray, delta: float) -> dict:
     ring_of = element_rings(setup)
     # A sector holds 1/copies of the annulus: report energies for the full annulus.
     energies = {k: setup.copies * v for k, v in setup.problem.element_energies(x).items()}
-    outer_region = setup.radii[ring_of] - 1.0 >= scene.w / 4 - 1e-12
+    outer_region = outer_fraction(setup)
+    # Curvature relative to the reference shape: the rim with heights w - w0, since the
+    # stress-free imperfection w0 carries no bending energy (kappa = grad grad (w - w0)).
+    relative = points.copy()
+    relative[2] -= setup.w0[setup.space.bending_basis.nodal_dofs[0]]
     # The rim's own in-plane (geodesic) curvature is not bending of the sheet: remove the
     # contribution 4 pi^2 / L_xy of a circle of the projected perimeter, leaving ~int kappa_N^2.
     kappa_sq_raw = obs.curvature_squared_integral(outer)
-    kappa_sq = kappa_sq_raw - 4 * np.pi**2 / length_outer
+    kappa_sq = (obs.curvature_squared_integral(setup.full_ring(relative, n_r))
+                - 4 * np.pi**2 / length_outer)
     record = {
         "delta": float(delta),
         "m": int(m),
@@ -117,8 +179,8 @@ def measure(setup: InnerLame, x: np.ndarray, delta: float) -> dict:
         "energy": {
             "bending": float(energies["bending"].sum()),
             "stretching": float(energies["stretching"].sum()),
-            "bending_outer": float(energies["bending"][outer_region].sum()),
-            "stretching_outer": float(energies["stretching"][outer_region].sum()),
+            "bending_outer": float(energies["bending"] @ outer_region),
+            "stretching_outer": float(energies["stretching"] @ outer_region),
         },
         "ring_energy": (
             obs.ring_sums(energies["bending"] + energies["stretching"], ring_of, n_r).tolist()
@@ -136,7 +198,7 @@ def _model(scene, delta: float, m: int, kappa_sq: float) -> dict | None:
     try:
         predicted = model.predictions(delta, scene.w, m, t=scene.t, E=scene.E, nu=scene.nu)
         predicted["U_kappa_measured"] = float(
-            model.curvature_energy(kappa_sq, scene.w, scene.material.B)
+            model.curvature_energy(max(kappa_sq, 0.0), scene.w, scene.material.B)
         )
     except ValueError:
         return None

@@ -14,6 +14,7 @@ from importlib import resources
 from pathlib import Path
 
 from ..engine.material import Material
+from ..engine.space import MEMBRANE_ELEMENTS
 
 #: Fewest elements per wavelength 2 pi / m along the inner rim a scene accepts.
 MIN_ELEMENTS_PER_WAVELENGTH = 6
@@ -21,6 +22,27 @@ MIN_ELEMENTS_PER_WAVELENGTH = 6
 #: representative sample (w = 1, t = 6.67e-4, m = 25) is within 1 % of a 48-element
 #: reference at Delta = 0.2 (``annulus bench``, docs/performance.md).
 ONE_PERCENT_RESOLUTION = 24
+
+
+def check_sheet(w: float, t: float, E: float, nu: float) -> None:
+    """The checks on the sheet shared by ``annulus run`` and ``annulus model``.
+
+    Raises
+    ------
+    ValueError
+        Unless ``w > 0``, ``0 < t < w`` and ``E``, ``nu`` make a :class:`Material`.
+    """
+    Material(E, nu, t)
+    if not w > 0:
+        raise ValueError(f"w (width) must be > 0, got {w}")
+    if t >= w:
+        raise ValueError(f"t (thickness) must be < w = {w}, got {t}")
+
+
+def check_contraction(delta: float, name: str = "delta") -> None:
+    """Raise ValueError unless ``0 < delta < 1`` (at 1 the inner rim shrinks to the axis)."""
+    if not 0 < delta < 1:
+        raise ValueError(f"{name} must lie in (0, 1), got {delta}")
 
 
 @dataclass(frozen=True)
@@ -86,15 +108,18 @@ class Scene:
             value = getattr(self, f.name)
             if isinstance(value, float) and not math.isfinite(value):
                 raise ValueError(f"{f.name} must be finite, got {value}")
-        Material(self.E, self.nu, self.t)
-        if self.w <= 0:
-            raise ValueError(f"w (width) must be > 0, got {self.w}")
-        if self.t >= self.w:
-            raise ValueError(f"t (thickness) must be < w = {self.w}, got {self.t}")
-        if not 0 < self.delta_max < 1:
-            raise ValueError(f"delta_max must lie in (0, 1), got {self.delta_max}")
+        check_sheet(self.w, self.t, self.E, self.nu)
+        check_contraction(self.delta_max, "delta_max")
         if self.n_r < 2 or self.n_theta < 8:
             raise ValueError(f"mesh needs n_r >= 2 and n_theta >= 8, got {self.n_r}x{self.n_theta}")
+        if not 0 <= self.grading < 1:
+            raise ValueError(f"grading must lie in [0, 1) (1 collapses the inner row), got "
+                             f"{self.grading}")
+        if self.membrane_order not in MEMBRANE_ELEMENTS:
+            raise ValueError(f"membrane_order must be one of {sorted(MEMBRANE_ELEMENTS)}, got "
+                             f"{self.membrane_order}")
+        if self.seed < 0:
+            raise ValueError(f"seed must be >= 0 (a numpy seed), got {self.seed}")
         if self.amplitude < 0:
             raise ValueError(f"amplitude must be >= 0 (units of t), got {self.amplitude}")
         if not 0 < self.first_step <= self.max_step:
@@ -113,9 +138,11 @@ class Scene:
             object.__setattr__(self, "n_theta", n * mode)
             object.__setattr__(self, "n_r", max(2, round(n * self.w)))
         if self.sector is not None:
+            if self.sector < 1:
+                raise ValueError(f"sector (wavelengths simulated) must be >= 1, got {self.sector}")
             if mode is None:
                 raise ValueError("sector needs a 'mode M' imperfection: the symmetry is 2 pi / M")
-            if self.sector < 1 or mode % self.sector or self.n_theta % (mode // self.sector):
+            if mode % self.sector or self.n_theta % (mode // self.sector):
                 raise ValueError(
                     f"sector = {self.sector} must divide the mode {mode}, and mode/sector = "
                     f"{mode / self.sector:g} must divide n_theta = {self.n_theta}"
@@ -129,9 +156,9 @@ class Scene:
     @property
     def imposed_mode(self) -> int | None:
         """The mode of a ``"mode M"`` imperfection, else None."""
-        kind, *rest = self.imperfection.split()
+        kind, *rest = self.imperfection.split() or [""]
         if kind == "mode":
-            if len(rest) != 1 or not rest[0].isdigit() or int(rest[0]) < 2:
+            if len(rest) != 1 or not (rest[0].isascii() and rest[0].isdigit()) or int(rest[0]) < 2:
                 raise ValueError(f"imperfection 'mode M' needs an integer M >= 2, got {rest}")
             return int(rest[0])
         if kind not in ("random", "none") or rest:
@@ -158,8 +185,27 @@ def default_scene_table() -> dict:
     return tomllib.loads(text)
 
 
-def load_scene(path: str | Path | None = None, overrides: dict | None = None) -> Scene:
+def load_scene(
+    path: str | Path | None = None,
+    overrides: dict | None = None,
+    notes: list[str] | None = None,
+) -> Scene:
     """Build a :class:`Scene` from the defaults, a TOML file and command-line overrides.
+
+    The mesh: ``n_r``/``n_theta`` given in the file or the overrides are used as they are
+    (and must fit the scene); ``elements_per_wavelength`` sets them instead, and giving
+    both is refused unless they agree.  A ``sector`` scene given no mesh at all takes
+    :data:`ONE_PERCENT_RESOLUTION` elements per wavelength (the packaged default mesh is
+    for the full annulus and rarely fits a sector).
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        Scene file (TOML); its keys override the packaged ``default.toml``.
+    overrides : dict, optional
+        Keys that override the file (None values are ignored).
+    notes : list, optional
+        Receives one line per choice made for the user (the mesh of a sector scene).
 
     Raises
     ------
@@ -167,19 +213,44 @@ def load_scene(path: str | Path | None = None, overrides: dict | None = None) ->
         Unknown keys, a missing or malformed file, or out-of-range values.
     """
     table = default_scene_table()
+    given: dict = {}
     if path is not None:
         try:
-            table.update(tomllib.loads(Path(path).read_text()))
+            given.update(tomllib.loads(Path(path).read_text()))
         except FileNotFoundError:
             raise ValueError(f"scene file {path} does not exist") from None
+        except IsADirectoryError:
+            raise ValueError(f"scene file {path} is a folder, not a TOML file") from None
+        except OSError as err:
+            raise ValueError(f"scene file {path} cannot be read: {err.strerror}") from None
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
             raise ValueError(f"scene file {path} is not valid TOML: {err}") from None
-    table.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    given.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    table.update(given)
     known = {f.name for f in fields(Scene)}
     unknown = sorted(set(table) - known)
     if unknown:
         raise ValueError(f"unknown scene keys {unknown}; known keys are {sorted(known)}")
-    return Scene(**{key: _typed(key, value) for key, value in table.items()})
+    typed = {key: _typed(key, value) for key, value in table.items()}
+    mesh_given = sorted({"n_r", "n_theta"} & set(given))
+    chosen = (given.get("sector") is not None and not mesh_given
+              and "elements_per_wavelength" not in given)
+    if chosen:
+        typed["elements_per_wavelength"] = ONE_PERCENT_RESOLUTION
+    scene = Scene(**typed)
+    if mesh_given and typed.get("elements_per_wavelength") is not None:
+        clash = {k: typed[k] for k in mesh_given if typed[k] != getattr(scene, k)}
+        if clash:
+            raise ValueError(
+                f"elements_per_wavelength = {scene.elements_per_wavelength} sets n_r = "
+                f"{scene.n_r}, n_theta = {scene.n_theta}, but {clash} was given: give one or "
+                "the other"
+            )
+    if chosen and notes is not None:
+        notes.append(f"sector scene without a mesh: ONE_PERCENT_RESOLUTION = "
+                     f"{ONE_PERCENT_RESOLUTION} elements per wavelength, n_r = {scene.n_r}, "
+                     f"n_theta = {scene.n_theta}")
+    return scene
 
 
 def _typed(key: str, value):
@@ -189,7 +260,10 @@ def _typed(key: str, value):
         return None
     expected = type(default) if default is not None else int
     if expected is float and isinstance(value, int | float) and not isinstance(value, bool):
-        return float(value)
+        try:
+            return float(value)
+        except OverflowError:
+            raise ValueError(f"{key} = {value} is too large for a float") from None
     if expected is tuple:
         if (isinstance(value, list | tuple) and len(value) == 2
                 and all(isinstance(v, int) and not isinstance(v, bool) for v in value)):
