@@ -141,12 +141,24 @@ def _one_percent() -> int:
     return ONE_PERCENT_RESOLUTION
 
 
-def _sigterm(signum, frame):
-    raise KeyboardInterrupt  # a batch scheduler's or timeout's stop: saved like Ctrl-C
+class _Stop:
+    """SIGTERM (batch schedulers, ``timeout``) handled like Ctrl-C, and a stop that sticks.
+
+    The handler raises KeyboardInterrupt; should that be swallowed where Python cannot
+    raise (a finalizer, a C callback), the flag stops the run after the next accepted step.
+    """
+
+    def __init__(self) -> None:
+        self.requested = False
+
+    def __call__(self, signum, frame):
+        self.requested = True
+        raise KeyboardInterrupt
 
 
 def _run(args: argparse.Namespace) -> int:
     import signal
+    import threading
     from pathlib import Path
 
     from .io import check_folder
@@ -195,9 +207,14 @@ def _run(args: argparse.Namespace) -> int:
             bar.update(step.load - bar.n)
             bar.set_postfix(step=done + len(seen), newton=step.solve.iterations,
                             E=f"{step.solve.energy:.3e}", m=measured["m"])
+        if stop.requested:
+            raise KeyboardInterrupt
 
     seen: list = []
-    previous = signal.signal(signal.SIGTERM, _sigterm)
+    stop = _Stop()
+    main_thread = threading.current_thread() is threading.main_thread()  # signal's requirement
+    previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGTERM, signal.SIGINT)
+                if main_thread and signal.getsignal(sig) is not signal.SIG_IGN}
     try:
         record = run_scene(scene, folder, overwrite=args.overwrite, progress=progress,
                            resume=resume)
@@ -212,7 +229,8 @@ def _run(args: argparse.Namespace) -> int:
                   f"continue with: annulus run --resume {folder}", file=sys.stderr)
         return 130
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     if bar is not None:
         bar.close()
     for warning in record["warnings"]:

@@ -94,19 +94,31 @@ def load_checkpoint(folder: Path) -> tuple[dict, PathState]:
     Raises
     ------
     ValueError
-        If ``folder`` holds no readable checkpoint, or the run is already complete.
+        If ``folder`` holds no checkpoint, a damaged one (truncated, not written by
+        ``annulus run``, inconsistent), or the run is already complete.
     """
+    path_npz = Path(folder) / "state.npz"
+    if not path_npz.is_file():
+        raise ValueError(f"{folder} holds no readable checkpoint (no state.npz): nothing to resume")
     try:
-        with np.load(Path(folder) / "state.npz") as data:
+        with np.load(path_npz) as data:
             record = json.loads(str(data["record"]))
-            path = PathState(list(data["states"]), [float(v) for v in data["loads"]],
+            states = [np.asarray(s, dtype=float) for s in data["states"]]
+            path = PathState(states, [float(v) for v in data["loads"]],
                              float(data["increment"]),
                              data["factor_state"] if "factor_state" in data else None)
-    except (OSError, KeyError, ValueError) as err:
-        raise ValueError(f"{folder} holds no readable checkpoint (state.npz): {err}") from None
+        if not isinstance(record, dict) or not {"params", "steps", "timing"} <= set(record):
+            raise ValueError("its record lacks params, steps or timing")
+        if not states or len(states) != len(path.loads) or len({s.shape for s in states}) != 1:
+            raise ValueError("its states and loads do not match")
+    except Exception as err:  # zipfile, pickle, json and numpy each raise their own kinds
+        raise ValueError(
+            f"{path_npz} is not a readable checkpoint (truncated, or not written by annulus run): "
+            f"{type(err).__name__}: {err}".rstrip(": ")
+        ) from None
     try:
         status = json.loads((Path(folder) / "result.json").read_text()).get("status")
-    except (OSError, ValueError):
+    except (OSError, ValueError, AttributeError):
         status = record.get("status")
     if status == "complete":
         raise ValueError(f"the run in {folder} is already complete")
@@ -170,10 +182,10 @@ def run_scene(
     def on_step(step: Step) -> None:
         measured = measure(setup, step.x, step.load)
         record["steps"].append(_step_record(step, measured, setup.copies))
+        last.update(x=step.x, path=step.path)
         record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
         open_folder()
         _save_checkpoint(folder, record, step.path)
-        last["x"] = step.x
         if progress is not None:
             progress(step, measured)
 
@@ -188,6 +200,9 @@ def run_scene(
             raise  # nothing accepted, nothing written
         record["status"] = "interrupted"
         record["reason"] = f"interrupted; continue with: annulus run --resume {folder}"
+        if "path" in last:  # the checkpoint may lag the record if the stop came mid-write
+            open_folder()
+            _save_checkpoint(folder, record, last["path"])
         record["timing"]["wall_s"] = previous_wall
         _finish(setup, record, folder, last["x"], tic)
         raise

@@ -45,13 +45,28 @@ CLI_CASES = [
     (CYLINDER + ["--t", "-1"], "t (thickness)"),
     (CYLINDER + ["--E", "nan"], "--E"),
     (["frobnicate"], "invalid choice"),
+    # issue 13: each of these used to end in a traceback or an unclear line
+    (RUN + ["--sector", "0"], "sector (wavelengths simulated) must be >= 1"),
+    (RUN + ["--grading", "1"], "grading must lie in [0, 1)"),
+    (RUN + ["--imperfection", "random", "--seed", "-3"], "seed must be >= 0"),
+    (RUN + ["--imperfection", ""], "imperfection must be 'mode M', 'random' or 'none'"),
+    (RUN + ["--imperfection", "mode \u00b2"], "integer M >= 2"),
+    (RUN + ["--sector", "1", "--n-theta", "50"], "must divide n_theta = 50"),
+    (RUN + ["--elements-per-wavelength", "8"], "give one or the other"),
+    (RUN + ["--out", "/proc/annulus-cannot-write-here"], "cannot be written"),
+    (["run", "--resume", "somewhere", "--out", "elsewhere"], "drop --out elsewhere"),
+    (["run", "--resume", "somewhere", "--overwrite"], "drop ['--overwrite']"),
+    (MODEL + ["--t", "2"], "t (thickness) must be < w"),
+    (MODEL[:-1] + ["1"], "delta must lie in (0, 1)"),
+    (MODEL + ["--surface", "/no/such/folder/x.vtu"], "does not exist"),
+    (MODEL + ["--surface", "shape.xyz123"], "unknown file type '.xyz123'"),
 ]
 
 
 @pytest.mark.parametrize("argv, needle", CLI_CASES)
 def test_cli_rejects_bad_input(tmp_path, capsys, argv, needle):
     out = tmp_path / "never"
-    if argv[0] == "run":
+    if argv[0] == "run" and "--out" not in argv and "--resume" not in argv:
         argv = argv + ["--out", str(out)]
     assert main(argv) == 2
     err = capsys.readouterr().err
@@ -61,6 +76,9 @@ def test_cli_rejects_bad_input(tmp_path, capsys, argv, needle):
 
 
 SCENE_FILES = [
+    ("membrane_order = 5\n", "membrane_order must be one of [1, 2, 3]"),
+    ("w = 1.0e400\n", "finite"),
+    ("amplitude = 1" + "0" * 400 + "\n", "too large for a float"),
     ("w = 1.0\ncolour = 'red'\n", "unknown scene keys"),
     ('w = 1.0\nimperfection = "mode', "not valid TOML"),
     ("this is not toml at all", "not valid TOML"),
@@ -83,6 +101,47 @@ def test_scene_files_rejected(tmp_path, capsys, text, needle):
 def test_missing_scene_file(tmp_path, capsys):
     assert main(["run", str(tmp_path / "nope.toml"), "--quiet"]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_scene_path_that_is_a_folder(tmp_path, capsys):
+    assert main(["run", str(tmp_path), "--quiet", "--out", str(tmp_path / "never")]) == 2
+    err = capsys.readouterr().err
+    assert "is a folder, not a TOML file" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "never").exists()
+
+
+def test_out_below_a_file_is_refused(tmp_path, capsys):
+    (tmp_path / "file").write_text("x")
+    assert main(RUN + ["--out", str(tmp_path / "file" / "run")]) == 2
+    assert "is not a folder" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("content", [b"", b"PK\x03\x04 truncated", b"garbage, not a zip"])
+def test_resume_from_a_damaged_checkpoint(tmp_path, capsys, content):
+    (tmp_path / "state.npz").write_bytes(content)
+    assert main(["run", "--resume", str(tmp_path), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "state.npz is not a readable checkpoint" in err, err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_resume_from_a_truncated_real_checkpoint(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(RUN + ["--delta-max", "0.0005", "--out", str(out)]) == 0
+    data = (out / "state.npz").read_bytes()
+    (out / "state.npz").write_bytes(data[: len(data) // 2])
+    (out / "result.json").write_text('{"status": "running"}')
+    capsys.readouterr()
+    assert main(["run", "--resume", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "not a readable checkpoint" in err and len(err.strip().splitlines()) == 1
+
+
+def test_cylinder_without_convergence_is_one_line_and_exit_1(capsys):
+    """nu = 0.49, t = 1e-4: valid input the Newton solver does not roll up (60 iterations)."""
+    assert main(CYLINDER + ["--nu", "0.49", "--t", "1e-4"]) == 1
+    err = capsys.readouterr().err
+    assert "did not converge" in err and len(err.strip().splitlines()) == 1
 
 
 API_CASES = [

@@ -333,3 +333,31 @@ def test_curvature_integral_wrinkled_space_ring():
 def test_value_errors(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+# --- validity warnings (annulus.observe.validity) ------------------------------------------
+
+
+def _step(delta=0.2, m=12, alpha_in=0.6, bending_outer=1.0, stretching_outer=0.01):
+    return {"delta": delta, "m": m, "alpha_in": alpha_in,
+            "energy": {"bending_outer": bending_outer, "stretching_outer": stretching_outer}}
+
+
+def test_validity_warnings_fire_exactly_beyond_their_thresholds():
+    from annulus.observe import validity
+    from annulus.scenes.scene import Scene
+
+    scene = Scene()  # n_theta = 192: 16 elements per wavelength of m = 12
+    assert validity.warnings(scene, []) == []
+    assert validity.warnings(scene, [_step()]) == []
+    share = validity.MAX_STRETCHING_SHARE
+    below = _step(stretching_outer=0.99 * share / (1 - share))
+    above = _step(stretching_outer=1.01 * share / (1 - share))
+    assert validity.warnings(scene, [below]) == []
+    assert ["stretching" in w for w in validity.warnings(scene, [above])] == [True]
+    steep = [_step(alpha_in=validity.MAX_SLOPE + 0.01), _step(alpha_in=float("nan"))]
+    assert ["FvK" in w for w in validity.warnings(scene, steep)] == [True]
+    assert validity.warnings(scene, [_step(alpha_in=validity.MAX_SLOPE)]) == []
+    coarse = validity.warnings(scene, [_step(m=13)])  # 192 / 13 = 14.8 < 16
+    assert ["elements per wavelength" in w for w in coarse] == [True]
+    assert validity.warnings(scene, [_step(m=1)]) == []  # no wavelength measured

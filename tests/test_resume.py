@@ -1,6 +1,7 @@
 """Checkpoint and resume: a run killed with SIGKILL and resumed equals an uninterrupted run."""
 
 import json
+import re
 import os
 import signal
 import subprocess
@@ -72,27 +73,46 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
 
 def test_resume_errors(tmp_path, capsys):
     assert main(["run", "--resume", str(tmp_path / "nothing"), "--quiet"]) == 2
-    assert "no readable checkpoint" in capsys.readouterr().err
+    assert "holds no readable checkpoint" in capsys.readouterr().err
     assert main(["run", "--resume", str(tmp_path), "--t", "1e-3", "--quiet"]) == 2
     assert "drop" in capsys.readouterr().err
 
 
-def test_ctrl_c_saves_and_says_how_to_resume(tmp_path):
+def _default_sigint():
+    # A shell starts background jobs with SIGINT ignored, and Python then keeps it ignored;
+    # give the child the terminal's default so that the test means the same everywhere.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM])
+def test_ctrl_c_and_sigterm_save_and_say_how_to_resume(tmp_path, capsys, stop):
+    """Ctrl-C and SIGTERM (batch schedulers, timeout) stop a run alike: result.json says
+    interrupted, final.vtu and the plots show the last accepted step, and a resume completes
+    it with its step count continued."""
     scene = tmp_path / "scene.toml"
     scene.write_text(SCENE)
     out = tmp_path / "interrupted"
     process = subprocess.Popen(
         [sys.executable, "-m", "annulus.cli", "run", str(scene), "--out", str(out), "--quiet"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint,
     )
     reached = _wait_for_steps(out, 3, process)
-    process.send_signal(signal.SIGINT)
+    process.send_signal(stop)
     _, err = process.communicate(timeout=60)
-    assert reached and process.returncode == 130
+    assert reached and process.returncode == 130, err
     assert "annulus run --resume" in err and "Traceback" not in err
     record = _steps(out)
     assert record["status"] == "interrupted" and "--resume" in record["reason"]
-    assert len(record["steps"]) >= 3
-    assert main(["run", "--resume", str(out), "--quiet"]) == 0
-    assert _steps(out)["status"] == "complete"
-    assert main(["run", "--resume", str(out), "--quiet"]) == 2  # already complete
+    done = len(record["steps"])
+    assert done >= 3
+    for name in ("final.vtu", "final.npz", "shape.png", "top.png", "energy.png", "slopes.png"):
+        assert (out / name).stat().st_size > 0, name
+    with np.load(out / "final.npz") as final, np.load(out / "state.npz") as state:
+        assert np.array_equal(final["x"], state["states"][-1])
+    if stop == signal.SIGINT:
+        capsys.readouterr()
+        assert main(["run", "--resume", str(out)]) == 0  # with the progress bar
+        shown = [int(n) for n in re.findall(r"step=(\d+)", capsys.readouterr().err)]
+        assert shown and min(shown) > done  # the bar goes on counting from the resumed step
+        assert _steps(out)["status"] == "complete"
+        assert main(["run", "--resume", str(out), "--quiet"]) == 2  # already complete

@@ -80,6 +80,8 @@ def test_run_writes_a_complete_result(tmp_path):
     assert all(s["converged"] and s["stable"] for s in steps)
     assert np.all(np.diff([s["energy_total"] for s in steps]) > 0)
     assert record["params"]["imperfection"] == "mode 6" and record["params"]["n_theta"] == 48
+    # 48 / 6 = 8 elements per wavelength: under-resolved, and said so.
+    assert any("elements per wavelength" in w for w in record["warnings"])
     for name in ("final.vtu", "final.npz", "state.npz", "shape.png", "top.png", "energy.png",
                  "slopes.png"):
         assert (out / name).stat().st_size > 0
@@ -104,3 +106,146 @@ def test_hoop_strain_of_a_uniform_dilation():
     x = setup.space.join(setup.space.interpolate_u(lambda p: e * p), np.zeros(setup.space.n_w))
     for ring in (0, 3):
         assert hoop_strain(setup, x, ring) == pytest.approx(e, rel=1e-12)
+
+
+def test_sector_energies_are_whole_annulus(tmp_path, capsys):
+    """A sector without a mesh takes 24 elements per wavelength, says so, and reports every
+    energy for the full annulus: energy_total = bending + stretching (issue 13)."""
+    out = tmp_path / "sector"
+    argv = ["run", "--w", "0.25", "--t", "5e-3", "--imperfection", "mode 6", "--sector", "1",
+            "--amplitude", "2", "--delta-max", "0.002", "--quiet", "--out", str(out)]
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    assert "ONE_PERCENT_RESOLUTION = 24" in captured.err and "n_theta = 144" in captured.err
+    record = json.loads((out / "result.json").read_text())
+    assert record["params"]["n_theta"] == 144 and record["params"]["n_r"] == 6
+    for step in record["steps"]:
+        whole = step["energy"]["bending"] + step["energy"]["stretching"]
+        assert step["energy_total"] == pytest.approx(whole, rel=1e-9)
+    last = record["steps"][-1]
+    assert f"energy = {last['energy_total']:.4e} J" in captured.out
+
+
+def test_outer_energy_is_the_integral_of_the_vtu_densities(tmp_path):
+    """energy.*_outer equals the integral of final.vtu's cell densities over r - 1 >= w/4,
+    computed independently by a polar midpoint rule on the exact annulus 1 + w/4 <= r <= 1 + w
+    (points beyond the mesh's polygonal outer rim count zero).  n_r = 6 and a graded mesh put
+    the circle inside element rows, where the old whole-row region was 8.5 % and 46 % low."""
+    import meshio
+    from matplotlib.tri import Triangulation
+
+    from annulus.simulation import save_fields
+
+    for n_r, grading in ((6, 0.0), (5, 0.5)):
+        setup = InnerLame(Scene(w=0.5, t=5e-3, n_r=n_r, n_theta=48, grading=grading,
+                                imperfection="none"))
+        x = _state(setup, lambda p: 1e-3 * p * np.hypot(*p),
+                   lambda p: 0.02 * np.cos(5 * np.arctan2(p[1], p[0])) * (np.hypot(*p) - 1) ** 2)
+        record = measure(setup, x, 0.01)
+        save_fields(setup, x, tmp_path, "final")
+        mesh = meshio.read(tmp_path / "final.vtu")
+        finder = Triangulation(*mesh.points[:, :2].T, mesh.cells_dict["triangle"]).get_trifinder()
+        n_rad, n_ang = 300, 6000
+        r = 1.125 + (np.arange(n_rad) + 0.5) * 0.375 / n_rad
+        theta = (np.arange(n_ang) + 0.5) * 2 * np.pi / n_ang
+        rr, tt = np.meshgrid(r, theta)
+        cell = finder(rr * np.cos(tt), rr * np.sin(tt))
+        weight = rr * (0.375 / n_rad) * (2 * np.pi / n_ang)
+        for kind in ("bending", "stretching"):
+            density = np.append(mesh.cell_data[f"{kind}_density"][0], 0.0)  # index -1: outside
+            integral = float(np.sum(density[cell] * weight))
+            assert record["energy"][f"{kind}_outer"] == pytest.approx(integral, rel=2e-3), kind
+
+
+def test_vtu_strain_is_the_area_weighted_element_mean(tmp_path):
+    """u = (a x^2, 0) has eps_xx = 2 a x, linear, whose element mean is its centroid value."""
+    import meshio
+
+    from annulus.simulation import save_fields
+
+    setup = InnerLame(Scene(w=0.5, t=5e-3, n_r=3, n_theta=48, imperfection="none"))
+    a = 1e-3
+    x = _state(setup, lambda p: np.array([a * p[0] ** 2, 0 * p[0]]), lambda p: 0 * p[0])
+    save_fields(setup, x, tmp_path, "final")
+    strain = meshio.read(tmp_path / "final.vtu").cell_data["strain"][0]
+    centroid_x = setup.mesh.p[0, setup.mesh.t].mean(axis=0)
+    assert np.allclose(strain[:, 0], 2 * a * centroid_x, rtol=0, atol=1e-12 * a)
+    assert np.allclose(strain[:, 1:], 0.0, atol=1e-15)
+
+
+def test_rim_curvature_energy_vanishes_at_the_reference_shape():
+    """The stress-free imperfection carries no bending energy, so U_kappa_measured of the
+    reference state (u = 0, w = w0 = 5 t cos 12 theta ...) is zero; it used to be 1.7e-3 J."""
+    setup = InnerLame(Scene(w=1.0, t=2.67e-3, n_r=3, n_theta=96, imperfection="mode 12"))
+    record = measure(setup, setup.reference_state(), 1e-4)
+    assert record["model"] is not None and record["m"] == 12
+    assert abs(record["kappa_n_sq_outer"]) < 1e-12
+    assert record["model"]["U_kappa_measured"] == 0.0
+    # The raw rim is wavy: less the circle's 4 pi^2 / L = pi it leaves > 1 /m, i.e. ~1.6e-3 J.
+    assert record["kappa_sq_outer"] - np.pi > 1.0
+
+
+def test_figures_of_a_sector_show_the_full_annulus():
+    from annulus.observe.measurements import deformed_points
+    from annulus.simulation import full_annulus
+
+    setup = InnerLame(Scene(w=0.5, t=5e-3, n_r=3, n_theta=48, imperfection="mode 6", sector=2))
+    points, triangles = full_annulus(setup, deformed_points(setup, setup.reference_state()))
+    assert setup.copies == 3
+    assert points.shape[1] == 3 * setup.mesh.p.shape[1]
+    assert triangles.shape[1] == 3 * setup.mesh.t.shape[1] and triangles.max() < points.shape[1]
+    angles = np.sort(np.mod(np.arctan2(points[1], points[0]), 2 * np.pi))
+    assert np.max(np.diff(angles)) < 2 * np.pi / 48 + 1e-9  # no gap around the circle
+
+
+def test_run_help_gives_units_and_defaults(capsys):
+    with pytest.raises(SystemExit) as done:
+        main(["run", "--help"])
+    assert done.value.code == 0
+    text = " ".join(capsys.readouterr().out.split())
+    for needle in ("thickness (m) (default: 0.00267)", "(default: 0.267)", "(Pa)",
+                   "(units of t)", "(default: runs/default)", "24 elements per wavelength"):
+        assert needle in text, needle
+
+
+def test_overwrite_clears_the_previous_run_and_an_interrupted_run_keeps_its_fields(tmp_path):
+    """--overwrite removes exactly the run's files; a run stopped after its first step writes
+    result.json (interrupted), final.vtu/npz and the plots of that step."""
+    from annulus.io import RUN_FILES
+    from annulus.simulation import run_scene
+
+    out = tmp_path / "run"
+    out.mkdir()
+    for name in RUN_FILES:
+        (out / name).write_bytes(b"old")
+    (out / "notes.txt").write_text("mine")
+
+    def stop(step, measured):
+        raise KeyboardInterrupt
+
+    scene = Scene(w=0.5, t=5e-3, n_r=3, n_theta=48, imperfection="mode 6", amplitude=2.0,
+                  delta_max=0.003)
+    with pytest.raises(KeyboardInterrupt):
+        run_scene(scene, out, overwrite=True, progress=stop)
+    record = json.loads((out / "result.json").read_text())
+    assert record["status"] == "interrupted" and len(record["steps"]) == 1
+    for name in RUN_FILES:
+        assert (out / name).read_bytes() != b"old", name
+    assert (out / "notes.txt").read_text() == "mine"
+
+
+def test_a_run_stopped_before_its_first_step_leaves_nothing(tmp_path, capsys, monkeypatch):
+    def interrupted(self, on_step=None, start=None, **options):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(InnerLame, "follow", interrupted)
+    out = tmp_path / "never"
+    assert main(["run", *TINY, "--imperfection", "none", "--out", str(out)]) == 130
+    err = capsys.readouterr().err
+    assert "nothing was saved" in err and "--resume" not in err
+    assert not out.exists()
+    taken = tmp_path / "taken"  # a previous run in the folder is not touched
+    taken.mkdir()
+    (taken / "result.json").write_text('{"status": "complete"}')
+    assert main(["run", *TINY, "--imperfection", "none", "--overwrite", "--out", str(taken)]) == 130
+    assert (taken / "result.json").read_text() == '{"status": "complete"}'
