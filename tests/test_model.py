@@ -570,3 +570,31 @@ def test_format_predictions_table():
 def test_domain_errors(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+@pytest.mark.parametrize("w, m, expected", [(1.0, 25, 0.00196), (1.0, 12, 0.00824),
+                                            (0.33, 7, 0.0881), (0.2, 4, 0.1329)])
+def test_scallop_threshold_is_where_the_scalloped_cone_starts_to_exist(w, m, expected):
+    """docs/model.md quotes these switching contractions; the cone exists just above, not below,
+    and predictions' scallop flag and energies switch there (the jump the energy plot marks)."""
+    d = model.scallop_threshold(w, m)
+    assert d == pytest.approx(expected, rel=2e-3)
+    model.cone(d * (1 + 1e-9), w, m, scallop=True)
+    with pytest.raises(ValueError, match="does not exist"):
+        model.cone(d * (1 - 1e-6), w, m, scallop=True)
+    below = model.predictions(d * 0.97, w, m, t=2.67e-3)
+    above = model.predictions(d * 1.03, w, m, t=2.67e-3)
+    assert (below["scallop"], above["scallop"]) == (0, 1)
+    assert below["delta_scallop"] == above["delta_scallop"] == d
+    # The scalloped cone flattens (sin beta -> 1) at the threshold: its energy vanishes there,
+    # while the exact cone's does not, so the curve is discontinuous by about U_bend(below).
+    assert above["U_bend"] < 0.05 * below["U_bend"]
+
+
+def test_cli_model_shares_the_run_checks(capsys):
+    from annulus.cli import main
+
+    assert main(["model", "--w", "1", "--m", "12", "--delta", "0.1", "--t", "2.67e-3"]) == 0
+    assert "delta_scallop" in capsys.readouterr().out
+    assert main(["model", "--w", "1", "--m", "12", "--delta", "0.1", "--t", "1"]) == 2
+    assert "t (thickness) must be < w" in capsys.readouterr().err
