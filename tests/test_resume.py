@@ -1,8 +1,8 @@
 """Checkpoint and resume: a run killed with SIGKILL and resumed equals an uninterrupted run."""
 
 import json
-import re
 import os
+import re
 import signal
 import subprocess
 import sys
