@@ -70,16 +70,19 @@ def _validate_cylinder(args: argparse.Namespace) -> int:
     return 0
 
 
+#: File types ``annulus model --surface`` writes (meshio; others need extra packages or
+#: refuse a triangle surface in 3-D).
+SURFACE_SUFFIXES = (".vtu", ".vtk", ".obj", ".ply", ".stl", ".off")
+
+
 def _surface_path(text: str):
-    """``--surface``: a file whose suffix meshio writes, in a folder that exists."""
+    """``--surface``: a file of a type in :data:`SURFACE_SUFFIXES`, in a folder that exists."""
     from pathlib import Path
 
-    import meshio
-
     path = Path(text)
-    if path.suffix.lower() not in meshio.extension_to_filetypes:
-        raise UsageError(f"--surface {text}: unknown file type {path.suffix!r}; use e.g. .vtu, "
-                         ".vtk, .obj, .stl or .ply")
+    if path.suffix.lower() not in SURFACE_SUFFIXES:
+        raise UsageError(f"--surface {text}: unknown file type {path.suffix!r}; use one of "
+                         f"{', '.join(SURFACE_SUFFIXES)}")
     if not path.parent.is_dir():
         raise UsageError(f"--surface {text}: folder {path.parent} does not exist")
     return path
@@ -127,18 +130,12 @@ _RUN_FLAGS = {
 }
 
 
-def _run_help(key: str, text: str, defaults: dict) -> str:
+def _run_help(key: str, text: str, defaults: dict, one_percent: int) -> str:
     if key in defaults and defaults[key] is not None:
         return f"{text} (default: {defaults[key]})"
     if key == "sector":
-        return f"{text}; without a mesh: {_one_percent()} elements per wavelength (default: off)"
+        return f"{text}; without a mesh: {one_percent} elements per wavelength (default: off)"
     return f"{text} (default: off)"
-
-
-def _one_percent() -> int:
-    from .scenes.scene import ONE_PERCENT_RESOLUTION
-
-    return ONE_PERCENT_RESOLUTION
 
 
 class _Stop:
@@ -287,10 +284,11 @@ def build_parser() -> argparse.ArgumentParser:
     predict.add_argument("--E", type=_finite, default=PAPER_YOUNG_MODULUS, help="Young modulus")
     predict.add_argument("--nu", type=_finite, default=PAPER_POISSON_RATIO, help="Poisson ratio")
     predict.add_argument("--json", action="store_true", help="print one JSON object")
-    predict.add_argument("--surface", default=None, help="write the 3-D surface (e.g. out.vtu)")
+    predict.add_argument("--surface", default=None,
+                         help=f"write the 3-D surface ({', '.join(SURFACE_SUFFIXES)})")
     predict.set_defaults(handler=_model)
 
-    from .scenes.scene import Scene, default_scene_table
+    from .scenes.scene import ONE_PERCENT_RESOLUTION, Scene, default_scene_table
 
     defaults = {**Scene().to_dict(), **default_scene_table()}
     run = commands.add_parser(
@@ -302,7 +300,7 @@ def build_parser() -> argparse.ArgumentParser:
     for key, (kind, text) in _RUN_FLAGS.items():
         flag = "--" + key.replace("_", "-")
         run.add_argument(flag, dest=key, type=_finite if kind is float else kind, default=None,
-                         help=_run_help(key, text, defaults))
+                         help=_run_help(key, text, defaults, ONE_PERCENT_RESOLUTION))
     run.add_argument("--out", default=None, help=f"result folder (default: {DEFAULT_OUT})")
     run.add_argument("--overwrite", action="store_true", help="replace a previous run in --out")
     run.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -57,7 +57,7 @@ def shape_3d(points: np.ndarray, triangles: np.ndarray, path: Path, title: str) 
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.view_init(elev=35, azim=-60)
-    fig.colorbar(surface, ax=ax, shrink=0.6, label="height w (m)")
+    fig.colorbar(surface, ax=ax, shrink=0.6, pad=0.12, label="height w (m)")
     ax.set_title(title)
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -102,15 +102,15 @@ def energy_curves(steps: list[dict], path: Path) -> None:
     ax.plot(delta, stretch, ".-", ms=2, label="its stretching part")
     model_u = _series(steps, "model", "U_bend")
     scalloped = _series(steps, "model", "scallop") == 1
-    ax.plot(delta, np.where(scalloped, model_u, np.nan), "C2-",
+    ax.plot(delta, np.where(scalloped, model_u, np.nan), "C2x-", ms=4,
             label="cone model (measured m)")
     if np.any(~scalloped & np.isfinite(model_u)):
-        ax.plot(delta, np.where(scalloped, np.nan, model_u), "C2:",
+        ax.plot(delta, np.where(scalloped, np.nan, model_u), "C2x:", ms=4,
                 label=r"exact isometric cone ($\chi$-corrected cone absent)")
         switch = np.nanmax(_series(steps, "model", "delta_scallop"))
         if np.isfinite(switch) and switch <= np.nanmax(delta):
             ax.axvline(switch, color="C2", lw=0.8, ls="--")
-    ax.plot(delta, _series(steps, "model", "U_kappa_measured"), "--",
+    ax.plot(delta, _series(steps, "model", "U_kappa_measured"), "C4--",
             label="from simulated rim curvature")
     ax.set_xlabel(r"$\Delta$")
     ax.set_ylabel("energy (J)")

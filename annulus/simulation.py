@@ -195,6 +195,13 @@ def run_scene(
     except PathFailure as failure:
         record["status"], record["reason"] = "failed", str(failure)
         open_folder()
+    except MemoryError:
+        # The factorization's fill is the usual culprit; the accepted steps stay resumable.
+        record["status"] = "failed"
+        record["reason"] = (f"out of memory after {len(record['steps'])} accepted steps; "
+                            f"a coarser mesh or a sector needs less; continue with: "
+                            f"annulus run --resume {folder}")
+        open_folder()
     except KeyboardInterrupt:
         if last["x"] is None:
             raise  # nothing accepted, nothing written

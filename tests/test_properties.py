@@ -155,8 +155,9 @@ model_flags = st.tuples(
          "--delta": st.floats(1e-3, 0.9).map(str)},
         optional={"--t": PLAUSIBLE["t"].map(str), "--E": PLAUSIBLE["E"].map(str),
                   "--nu": PLAUSIBLE["nu"].map(str),
-                  "--surface": st.sampled_from(["shape.vtu", "shape.obj", "nodir/x.vtu",
-                                                "x.xyz123", "noext", ""])}),
+                  "--surface": st.sampled_from(["shape.vtu", "shape.obj", "shape.STL",
+                                                "shape.su2", "nodir/x.vtu", "x.xyz123",
+                                                "noext", ""])}),
     st.dictionaries(st.sampled_from(["--w", "--m", "--delta", "--t", "--E", "--nu"]),
                     flag_values, max_size=1),
 ).map(lambda parts: {**parts[0], **parts[1]})

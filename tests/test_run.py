@@ -249,3 +249,26 @@ def test_a_run_stopped_before_its_first_step_leaves_nothing(tmp_path, capsys, mo
     (taken / "result.json").write_text('{"status": "complete"}')
     assert main(["run", *TINY, "--imperfection", "none", "--overwrite", "--out", str(taken)]) == 130
     assert (taken / "result.json").read_text() == '{"status": "complete"}'
+
+
+def test_out_of_memory_fails_in_one_line_and_keeps_the_steps(tmp_path, capsys, monkeypatch):
+    """A MemoryError (SuperLU's fill on a large mesh) ends the run as failed, resumable."""
+    follow = InnerLame.follow
+
+    def runs_out(self, on_step=None, start=None, **options):
+        def counted(step):
+            on_step(step)
+            if step.load > 1e-3:
+                raise MemoryError
+
+        return follow(self, counted, start, **options)
+
+    monkeypatch.setattr(InnerLame, "follow", runs_out)
+    out = tmp_path / "oom"
+    assert main(["run", *TINY, "--imperfection", "mode 6", "--out", str(out)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert [line for line in err if "warning" not in line] == [
+        line for line in err if "run failed: out of memory" in line]
+    record = json.loads((out / "result.json").read_text())
+    assert record["status"] == "failed" and "--resume" in record["reason"]
+    assert record["steps"] and (out / "final.vtu").exists()
