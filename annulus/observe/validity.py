@@ -15,8 +15,8 @@ from ..scenes.scene import Scene
 
 #: Largest stretching share of the outer-region energy (r - 1 >= w/4) that still counts as
 #: the nearly isometric state the cone-triangle model describes.  Resolved faceted runs
-#: measure 0.1-2 % (docs/robustness.md, thin-limit table at 24 elements per wavelength;
-#: docs/inner_lame.md, 1.7 % for the default scene); under-resolved ones reach 22-45 %.
+#: measure 0.1-3 % (docs/robustness.md, thin-limit table at 24 elements per wavelength;
+#: docs/inner_lame.md, 3.0 % for the default scene); under-resolved ones reach 22-45 %.
 MAX_STRETCHING_SHARE = 0.10
 #: Largest inner slope angle (rad) inside FvK's range of validity.  FvK keeps rotations only
 #: to second order: a rigid tilt by alpha gets the spurious membrane strain
