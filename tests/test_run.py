@@ -272,3 +272,30 @@ def test_out_of_memory_fails_in_one_line_and_keeps_the_steps(tmp_path, capsys, m
     record = json.loads((out / "result.json").read_text())
     assert record["status"] == "failed" and "--resume" in record["reason"]
     assert record["steps"] and (out / "final.vtu").exists()
+
+
+def test_shape_and_top_views_share_the_colour_range_and_z_ticks_stay_few(tmp_path, monkeypatch):
+    import matplotlib.figure
+
+    from annulus import plots
+
+    figures = []
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig",
+                        lambda fig, path, **kw: figures.append(fig))
+    theta = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+    r = np.repeat([1.0, 1.5], 64)
+    points = np.vstack([r * np.tile(np.cos(theta), 2), r * np.tile(np.sin(theta), 2),
+                        0.03 * np.tile(np.cos(6 * theta), 2) * (r - 0.9)])
+    i = np.arange(64)
+    triangles = np.hstack([np.vstack([i, (i + 1) % 64, i + 64]),
+                           np.vstack([(i + 1) % 64, (i + 1) % 64 + 64, i + 64])])
+    plots.shape_3d(points, triangles, tmp_path / "shape.png", "t")
+    plots.top_view(points, triangles, tmp_path / "top.png", "t")
+    shape, top = figures
+    norms = [fig.axes[0].collections[0].norm for fig in (shape, top)]
+    assert norms[0].vmin == norms[1].vmin == -norms[0].vmax
+    assert norms[0].vmax == pytest.approx(np.abs(points[2]).max())
+    ax3d = shape.axes[0]
+    low, high = ax3d.get_zlim()
+    shown = [z for z in ax3d.get_zticks() if low <= z <= high]
+    assert 2 <= len(shown) <= 3

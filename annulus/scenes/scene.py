@@ -60,7 +60,7 @@ class Scene:
     amplitude : float
         Imperfection amplitude in units of ``t``.
     seed : int
-        Seed of the ``random`` imperfection.
+        Seed of the ``random`` imperfection, >= 0.
     mode_band : tuple of int
         Azimuthal modes ``[m_lo, m_hi]`` of the ``random`` imperfection.
     spectral_slope : float
@@ -70,7 +70,7 @@ class Scene:
     grading : float
         Radial grading toward the inner rim, in [0, 1).
     membrane_order : int
-        Lagrange order of the membrane (3: no membrane locking, docs/theory.md).
+        Lagrange order of the membrane, 1-3 (3: no membrane locking, docs/theory.md).
     first_step, max_step : float
         First and largest contraction increment.
     elements_per_wavelength : int, optional
@@ -81,7 +81,8 @@ class Scene:
     sector : int, optional
         Simulate ``sector`` wavelengths of a ``mode M`` scene with cyclic symmetry
         (``M`` must be a multiple of it, and ``n_theta`` of ``M / sector``); energies
-        are reported for the full annulus.
+        are reported for the full annulus.  :func:`load_scene` gives a sector scene
+        without a mesh :data:`ONE_PERCENT_RESOLUTION` elements per wavelength.
     """
 
     w: float = 1.0
