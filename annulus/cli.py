@@ -327,6 +327,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("annulus: interrupted", file=sys.stderr)
         return 130
+    except MemoryError:  # e.g. a mesh too large to set up; a run's own steps are kept by run
+        print("annulus: out of memory; try a coarser mesh or a sector", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -176,3 +176,17 @@ def test_existing_run_folder_is_refused(tmp_path, capsys):
     assert main(RUN + ["--out", str(out)]) == 2
     assert "--overwrite" in capsys.readouterr().err
     assert (out / "result.json").read_text() == '{"status": "complete"}'
+
+
+def test_a_mesh_too_large_to_set_up_is_one_line(tmp_path, capsys, monkeypatch):
+    from annulus import simulation
+
+    def too_large(scene):
+        raise MemoryError
+
+    monkeypatch.setattr(simulation, "InnerLame", too_large)
+    out = tmp_path / "never"
+    assert main(RUN + ["--n-theta", "4800000", "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.strip() == "annulus: out of memory; try a coarser mesh or a sector"
+    assert not out.exists()
