@@ -166,6 +166,32 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .sweep import load_spec, run_sweep
+
+    if args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    out = Path(args.out if args.out is not None else Path("sweeps") / Path(args.spec).stem)
+    try:
+        cases = load_spec(args.spec)
+        rows = run_sweep(cases, out, workers=args.workers, scheduler=args.scheduler,
+                         quiet=args.quiet)
+    except (ValueError, OSError) as err:
+        raise UsageError(str(err)) from None
+    except KeyboardInterrupt:
+        print(f"annulus: interrupted; finished cases are in {out}/catalog.csv; rerun the same "
+              "command to continue", file=sys.stderr)
+        return 130
+    failed = [r for r in rows if r["status"] != "complete"]
+    print(f"{out}/catalog.csv: {len(rows)} cases, {len(rows) - len(failed)} complete, "
+          f"{len(failed)} failed")
+    for row in failed:
+        print(f"annulus: case {row['id']} failed: {row['reason']}", file=sys.stderr)
+    return 1 if failed else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``annulus`` command."""
     from .engine.material import PAPER_POISSON_RATIO, PAPER_YOUNG_MODULUS
@@ -205,6 +231,15 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--resume", default=None, metavar="DIR",
                      help="continue an interrupted run from its last accepted step")
     run.set_defaults(handler=_run)
+
+    sweep = commands.add_parser("sweep", help="run a parameter sweep of scenes on Dask")
+    sweep.add_argument("spec", help="sweep spec (TOML: [base], [grid], [[case]])")
+    sweep.add_argument("--workers", type=int, default=2, help="local worker processes")
+    sweep.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="use a running Dask scheduler (tcp://host:8786) instead")
+    sweep.add_argument("--out", default=None, help="sweep folder (default: sweeps/<spec name>)")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.set_defaults(handler=_sweep)
 
     bench = commands.add_parser("bench", help="benchmarks: run time against error")
     bench.add_argument("--quick", action="store_true", help="small cases (under 5 minutes)")

@@ -1,0 +1,209 @@
+"""``annulus sweep``: spec expansion, a 3-case sweep on 2 Dask workers, reuse, failures, resume."""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from annulus import sweep
+from annulus.cli import main
+from annulus.scenes.scene import Scene
+
+#: A tiny sector scene: about ten steps, a few seconds per case.
+SPEC = """
+[base]
+w = 0.5
+n_r = 3
+n_theta = 48
+imperfection = "mode 6"
+amplitude = 2.0
+sector = 1
+delta_max = 0.006
+max_step = 1e-3
+[grid]
+t = [5e-3, 4e-3]
+[[case]]
+w = 0.6
+t = 5e-3
+"""
+#: Columns that differ between two runs of the same case.
+VOLATILE = {"wall_s", "folder"}
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """Two local worker processes shared by the tests that call :func:`sweep.run_sweep`."""
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=":0") as local:
+        yield local
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory, cluster):
+    """The uninterrupted 3-case sweep: its folder and the rows returned."""
+    out = tmp_path_factory.mktemp("reference")
+    spec = out / "spec.toml"
+    spec.write_text(SPEC)
+    rows = sweep.run_sweep(sweep.load_spec(spec), out / "sweep",
+                           scheduler=cluster.scheduler_address)
+    return out, rows
+
+
+def _catalog(folder: Path) -> list[dict]:
+    return json.loads((folder / "catalog.json").read_text())["cases"]
+
+
+def _nan_to_none(row: dict) -> dict:
+    return {k: None if isinstance(v, float) and math.isnan(v) else v for k, v in row.items()}
+
+
+def _same_rows(a: list[dict], b: list[dict]) -> None:
+    assert [r["id"] for r in a] == [r["id"] for r in b]
+    for x, y in zip(a, b, strict=True):
+        assert set(x) == set(y)
+        for key in set(x) - VOLATILE:
+            if isinstance(x[key], float):
+                assert x[key] == pytest.approx(y[key], rel=1e-10, nan_ok=True), key
+            else:
+                assert x[key] == y[key], key
+
+
+def test_grid_is_crossed_and_cases_extend_the_base():
+    spec = {"base": {"w": 0.5, "imperfection": "mode 8"},
+            "grid": {"t": [2e-3, 1e-3], "amplitude": [1.0, 5.0, 0.2]},
+            "case": [{"w": 0.7}]}
+    cases = sweep.expand(spec)
+    assert [(c["t"], c["amplitude"]) for c in cases[:6]] == [
+        (2e-3, 1.0), (2e-3, 5.0), (2e-3, 0.2), (1e-3, 1.0), (1e-3, 5.0), (1e-3, 0.2)]
+    assert all(c["w"] == 0.5 for c in cases[:6])
+    assert cases[6]["w"] == 0.7 and cases[6]["t"] == Scene().t  # a case sits on the base only
+    assert all(c == Scene(**{**c, "mode_band": tuple(c["mode_band"])}).to_dict() for c in cases)
+    assert len(sweep.expand({"base": {"w": 0.5}})) == 1
+
+
+def test_case_id_is_a_hash_of_the_full_scene():
+    full = Scene(w=0.5).to_dict()
+    assert sweep.case_id({"w": 0.5}) == sweep.case_id(full) == sweep.case_id({**full, "w": 0.5})
+    assert sweep.case_id({"w": 0.5, "t": 1e-3}) != sweep.case_id({"w": 0.5, "t": 2e-3})
+    assert sweep.case_id({"t": 1e-3}) == sweep.case_id({"t": 0.001})  # canonical numbers
+    assert sweep.case_id({"n_theta": 192}) == sweep.case_id({})  # 192 is the default
+    assert len(sweep.case_id({})) == 16
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("[base]\nwidth = 1.0\n", "unknown scene keys ['width']"),
+    ("[grid]\nt = 1e-3\n", "[grid] t must be a non-empty list"),
+    ("[grid]\nt = []\n", "[grid] t must be a non-empty list"),
+    ("[grid]\nt = [1e-3, 2.0]\n", "case {t = 2.0}: t (thickness) must be < w"),
+    ("[grid]\nt = [1e-3, 1e-3]\n", "are the same scene"),
+    ("[sweeps]\nt = [1e-3]\n", "unknown sweep tables ['sweeps']"),
+    ("[[case]]\nimperfection = 'wave 3'\n", "imperfection must be"),
+    ("[base\n", "is not valid TOML"),
+])
+def test_bad_spec_is_one_line_exit_2_and_nothing_started(tmp_path, capsys, text, message):
+    spec = tmp_path / "spec.toml"
+    spec.write_text(text)
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1 and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
+    with pytest.raises(ValueError, match="sweep spec .* does not exist"):
+        sweep.load_spec(tmp_path / "missing.toml")
+
+
+def test_three_cases_on_two_workers(reference):
+    out, rows = reference
+    assert [r["status"] for r in rows] == ["complete"] * 3
+    assert _catalog(out / "sweep") == [_nan_to_none(r) for r in rows]
+    header = (out / "sweep" / "catalog.csv").read_text().splitlines()[0].split(",")
+    assert tuple(header) == sweep.COLUMNS and len(rows) == 3
+    for row in rows:
+        folder = Path(row["folder"])
+        assert folder == (out / "sweep" / "cases" / row["id"]).resolve()
+        record = json.loads((folder / "result.json").read_text())
+        assert record["status"] == "complete" and (folder / "final.vtu").exists()
+        assert sweep.case_id(record["params"]) == row["id"]
+        last = record["steps"][-1]
+        assert row["delta"] == pytest.approx(0.006) and row["m"] == last["m"] == 6
+        assert row["energy_outer"] == (last["energy"]["bending_outer"]
+                                       + last["energy"]["stretching_outer"])
+        assert row["residual_strain"] == last["strain_theta_outer"]
+        # The model columns are model.predictions for the final (delta, w, m) and the case's t.
+        import model
+
+        predicted = model.predictions(row["delta"], row["w"], row["m"], t=row["t"])
+        assert row["model_alpha_out"] == predicted["alpha_out"]
+        assert row["model_residual_strain"] == predicted["residual_strain"]
+        assert row["model_U_bend"] == predicted["U_bend"]
+    assert {(r["w"], r["t"]) for r in rows} == {(0.5, 5e-3), (0.5, 4e-3), (0.6, 5e-3)}
+
+
+def test_rerun_recomputes_nothing(reference, cluster):
+    out, rows = reference
+    results = sorted((out / "sweep" / "cases").glob("*/result.json"))
+    stamps = [p.stat().st_mtime_ns for p in results]
+    again = sweep.run_sweep(sweep.load_spec(out / "spec.toml"), out / "sweep",
+                            scheduler=cluster.scheduler_address)
+    assert again == rows  # wall times too: they are read back, not measured anew
+    assert [p.stat().st_mtime_ns for p in results] == stamps
+
+
+def test_a_failing_case_leaves_the_others_complete(tmp_path, cluster):
+    cases = sweep.load_spec(_write(tmp_path, SPEC))
+    blocked = tmp_path / "sweep" / "cases" / sweep.case_id(cases[1])
+    blocked.parent.mkdir(parents=True)
+    blocked.write_text("not a folder")  # case 2 cannot write its results: it fails in its worker
+    rows = sweep.run_sweep(cases, tmp_path / "sweep", scheduler=cluster.scheduler_address)
+    assert [r["status"] for r in rows] == ["complete", "failed", "complete"]
+    assert "exists and is not a folder" in rows[1]["reason"]
+    assert math.isnan(rows[1]["energy_total"]) and rows[1]["t"] == 4e-3
+    catalog = _catalog(tmp_path / "sweep")
+    assert catalog[1]["status"] == "failed" and catalog[1]["energy_total"] is None
+    csv_row = (tmp_path / "sweep" / "catalog.csv").read_text().splitlines()[2]
+    assert ",failed,ValueError" in csv_row
+
+
+def _write(folder: Path, text: str) -> Path:
+    path = folder / "spec.toml"
+    path.write_text(text)
+    return path
+
+
+def _partial(folder: Path) -> bool:
+    """Some case of the sweep in ``folder`` has accepted steps but is not complete."""
+    for result in folder.glob("cases/*/result.json"):
+        try:
+            record = json.loads(result.read_text())
+        except (OSError, ValueError):
+            continue
+        if record["status"] == "running" and record["steps"]:
+            return True
+    return False
+
+
+def test_killed_sweep_completes_on_rerun_with_the_same_catalog(tmp_path, reference, cluster):
+    spec, out = _write(tmp_path, SPEC), tmp_path / "sweep"
+    command = [sys.executable, "-m", "annulus.cli", "sweep", str(spec), "--out", str(out),
+               "--workers", "2", "--quiet"]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                               start_new_session=True)  # its own group: client, nannies, workers
+    deadline, reached = time.monotonic() + 120, False
+    while time.monotonic() < deadline and process.poll() is None and not reached:
+        reached = _partial(out)
+        time.sleep(0.02)
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    assert reached and process.returncode == -signal.SIGKILL, "the sweep must be killed mid-way"
+    partial = _catalog(out)
+    assert "pending" in {r["status"] for r in partial}  # an unfinished case never looks done
+    rerun = ["sweep", str(spec), "--out", str(out), "--scheduler", cluster.scheduler_address]
+    assert main([*rerun, "--quiet"]) == 0
+    _same_rows(_catalog(out), _catalog(reference[0] / "sweep"))
