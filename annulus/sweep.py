@@ -353,7 +353,12 @@ def _client(workers: int, scheduler: str | None):
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                       dashboard_address=":0", silence_logs=logging.ERROR) as cluster:
         with Client(cluster) as client:
-            yield client
+            try:
+                yield client
+            except KeyboardInterrupt:
+                # Ctrl-C also reaches the workers; their nannies then log the shutdown as errors.
+                logging.getLogger("distributed").setLevel(logging.CRITICAL)
+                raise
 
 
 def _compute(client, scenes, folders, rows, todo, out, bar) -> None:
