@@ -28,7 +28,7 @@ def test_site_builds_strict_with_the_api_reference(tmp_path):
     assert built.returncode == 0, built.stderr[-3000:]
     api = (tmp_path / "site" / "api" / "index.html").read_text()
     for name in ("annulus.sweep.run_sweep", "annulus.simulation.run_scene",
-                 "annulus.solve.continuation.follow", "model.predictions"):
+                 "annulus.solve.continuation.follow", "model.predictions.predictions"):
         assert f'id="{name}"' in api, name
     assert (tmp_path / "site" / "tutorials" / "first_wrinkles" / "index.html").exists()
     assert (tmp_path / "site" / "sweeps" / "index.html").exists()
