@@ -227,6 +227,7 @@ def _pending(scene: dict, folder: Path) -> dict:
 def write_catalog(rows: list[dict], out: Path) -> None:
     """Write ``out/catalog.json`` and ``out/catalog.csv`` atomically (NaN: null / empty)."""
     out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     io.write_json(out / "catalog.json", {"schema": CATALOG_SCHEMA, "columns": list(COLUMNS),
                                          "cases": rows})
     buffer = _stdio.StringIO()
@@ -308,7 +309,6 @@ def run_sweep(
     scenes = expand({"case": list(cases)})
     ids = [case_id(s) for s in scenes]
     folders = [(out / "cases" / i).resolve() for i in ids]
-    (out / "cases").mkdir(parents=True, exist_ok=True)
     rows = []
     for scene, folder in zip(scenes, folders, strict=True):
         record = _finished(folder)

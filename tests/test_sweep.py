@@ -119,6 +119,20 @@ def test_bad_spec_is_one_line_exit_2_and_nothing_started(tmp_path, capsys, text,
         sweep.load_spec(tmp_path / "missing.toml")
 
 
+def test_bad_options_are_one_line_exit_2_and_nothing_started(tmp_path, capsys):
+    spec = _write(tmp_path, SPEC)
+    blocked = tmp_path / "file"
+    blocked.write_text("")
+    out = ["--out", str(tmp_path / "out")]
+    for options, message in ((["--out", str(blocked)], "is not a folder"),
+                             ([*out, "--workers", "0"], "--workers must be >= 1"),
+                             ([*out, "--scheduler", "no-port"], "cannot reach the Dask scheduler")):
+        assert main(["sweep", str(spec), "--quiet", *options]) == 2
+        err = capsys.readouterr().err
+        assert message in err and err.count("\n") == 1
+    assert not (tmp_path / "out").exists()
+
+
 def test_three_cases_on_two_workers(reference):
     out, rows = reference
     assert [r["status"] for r in rows] == ["complete"] * 3
