@@ -30,6 +30,8 @@ from model.predictions import PREDICTION_UNITS
 from . import io
 from .scenes.scene import Scene, load_scene
 
+#: Version of the catalog layout (docs/results.md).
+CATALOG_SCHEMA = "annulus.catalog/1"
 #: Tables a sweep spec may hold.
 SPEC_TABLES = ("base", "grid", "case")
 #: Scene keys, in the order of the :class:`~annulus.scenes.scene.Scene` fields.
@@ -236,10 +238,6 @@ def write_catalog(rows: list[dict], out: Path) -> None:
     for row in rows:
         writer.writerow({k: _csv_cell(v) for k, v in row.items()})
     _write_text(out / "catalog.csv", buffer.getvalue())
-
-
-#: Version of the catalog layout (docs/results.md).
-CATALOG_SCHEMA = "annulus.catalog/1"
 
 
 def _csv_cell(value):
