@@ -12,6 +12,7 @@ strict: true
 exclude_docs: |
   make_model_figures.py
   _hooks.py
+  _griffe.py
 hooks:
   - docs/_hooks.py
 
@@ -53,3 +54,5 @@ plugins:
             heading_level: 2
             members_order: source
             merge_init_into_class: true
+            extensions:
+              - docs/_griffe.py:OwnDefaults

@@ -1,0 +1,34 @@
+"""A griffe extension of the API reference (mkdocs.yml, mkdocstrings ``extensions``).
+
+numpydoc lets one entry describe several parameters (``w, t, E, nu : float``). griffe 2.4
+gives every name of such an entry the default of the first name found in the signature, so
+the reference showed ``t``, ``E`` and ``nu`` of ``Scene`` defaulting to ``1.0``. This
+extension sets each parameter's default from its own signature entry (for a dataclass,
+from its field).
+"""
+
+import griffe
+
+
+class OwnDefaults(griffe.Extension):
+    """Each documented parameter gets the default of its own signature entry."""
+
+    def on_package(self, *, pkg: griffe.Module, **kwargs) -> None:
+        for obj in _objects(pkg):
+            if obj.docstring is None or not hasattr(obj, "parameters"):
+                continue
+            defaults = {p.name: p.default for p in obj.parameters if p.default is not None}
+            if obj.is_class:  # a dataclass field's default is the value of its attribute
+                defaults.update({name: member.value for name, member in obj.members.items()
+                                 if member.is_attribute and member.value is not None})
+            for section in obj.docstring.parsed:
+                if section.kind is griffe.DocstringSectionKind.parameters:
+                    for parameter in section.value:
+                        parameter.value = defaults.get(parameter.name)
+
+
+def _objects(obj: griffe.Object):
+    yield obj
+    for member in obj.members.values():
+        if not member.is_alias:
+            yield from _objects(member)
