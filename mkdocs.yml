@@ -55,4 +55,5 @@ plugins:
             members_order: source
             merge_init_into_class: true
             extensions:
+              - dataclasses  # first: OwnDefaults needs the dataclasses' __init__ signatures
               - docs/_griffe.py:OwnDefaults

@@ -3,8 +3,9 @@
 numpydoc lets one entry describe several parameters (``w, t, E, nu : float``). griffe 2.4
 gives every name of such an entry the default of the first name found in the signature, so
 the reference showed ``t``, ``E`` and ``nu`` of ``Scene`` defaulting to ``1.0``. This
-extension sets each parameter's default from its own signature entry (for a dataclass,
-from its field).
+extension sets each parameter's default from its own signature entry. It runs after griffe's
+``dataclasses`` extension (listed first in mkdocs.yml), which builds the dataclasses'
+``__init__`` signatures.
 """
 
 import griffe
@@ -17,10 +18,7 @@ class OwnDefaults(griffe.Extension):
         for obj in _objects(pkg):
             if obj.docstring is None or not hasattr(obj, "parameters"):
                 continue
-            defaults = {p.name: p.default for p in obj.parameters if p.default is not None}
-            if obj.is_class:  # a dataclass field's default is the value of its attribute
-                defaults.update({name: member.value for name, member in obj.members.items()
-                                 if member.is_attribute and member.value is not None})
+            defaults = {p.name: p.default for p in obj.parameters}
             for section in obj.docstring.parsed:
                 if section.kind is griffe.DocstringSectionKind.parameters:
                     for parameter in section.value:
