@@ -166,7 +166,7 @@ def test_rerun_recomputes_nothing(reference, cluster):
     stamps = [p.stat().st_mtime_ns for p in results]
     again = sweep.run_sweep(sweep.load_spec(out / "spec.toml"), out / "sweep",
                             scheduler=cluster.scheduler_address)
-    assert again == rows  # wall times too: they are read back, not measured anew
+    assert json.dumps(again) == json.dumps(rows)  # wall times too: read back, not measured
     assert [p.stat().st_mtime_ns for p in results] == stamps
 
 
