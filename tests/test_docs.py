@@ -2,8 +2,8 @@
 
 The full build (``mkdocs build``) also executes the tutorials; here they are run with
 assertions by ``tests/test_tutorials.py`` instead.  Strict mode turns every warning — a
-broken link or anchor, a page left out of the site, a docstring mkdocstrings cannot
-render — into a failed build.
+broken link or anchor, a docstring that documents a parameter its function does not have —
+into a failed build.
 """
 
 import os
