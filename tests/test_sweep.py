@@ -89,6 +89,13 @@ def test_grid_is_crossed_and_cases_extend_the_base():
     assert len(sweep.expand({"base": {"w": 0.5}})) == 1
 
 
+def test_the_documented_example_spec():
+    cases = sweep.load_spec(Path(__file__).parents[1] / "docs" / "examples" / "thickness.toml")
+    assert [(c["w"], c["t"]) for c in cases] == [
+        (0.5, 2.67e-3), (0.5, 1.33e-3), (0.5, 6.67e-4), (1.0, 1.33e-3)]
+    assert all(c["sector"] == 1 and c["imperfection"] == "mode 8" for c in cases)
+
+
 def test_case_id_is_a_hash_of_the_full_scene():
     full = Scene(w=0.5).to_dict()
     assert sweep.case_id({"w": 0.5}) == sweep.case_id(full) == sweep.case_id({**full, "w": 0.5})
