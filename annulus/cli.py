@@ -63,6 +63,28 @@ def _validate_cylinder(args: argparse.Namespace) -> int:
     return 0
 
 
+def _validate_disc(args: argparse.Namespace) -> int:
+    from validation.disc_buckling import run
+
+    try:
+        out = run(args.bc, args.nu, args.refinements)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    record = {"bc": out.bc, "nu": out.nu, "refinements": out.refinements,
+              "elements": out.elements, "coefficient": out.coefficient, "exact": out.exact,
+              "rel_error": out.rel_error, "wall_s": out.wall_s}
+    if args.json:
+        print(json.dumps(record))
+    else:
+        root = "j_{1,1}^2" if out.bc == "clamped" else "x^2, x J0(x) = (1 - nu) J1(x)"
+        print(f"coefficient {out.coefficient:.6f}   "
+              f"(N_cr a^2 / D, {out.elements} Morley triangles)")
+        print(f"exact       {out.exact:.6f}   ({root})")
+        print(f"rel_error   {out.rel_error:+.3e}")
+        print(f"wall_s      {out.wall_s:.2f}")
+    return 0
+
+
 def _model(args: argparse.Namespace) -> int:
     import model
 
@@ -75,6 +97,74 @@ def _model(args: argparse.Namespace) -> int:
     except ValueError as err:
         raise UsageError(str(err)) from None
     print(json.dumps(record) if args.json else model.format_predictions(record))
+    return 0
+
+
+def _mode_range(text: str) -> range:
+    low, sep, high = text.partition("..")
+    if not sep or not low.strip().isdigit() or not high.strip().isdigit():
+        raise argparse.ArgumentTypeError(f"expected a wavenumber range A..B, got {text!r}")
+    low, high = int(low), int(high)
+    if not 2 <= low <= high:
+        raise argparse.ArgumentTypeError(
+            f"need 2 <= A <= B in A..B (m = 1, the tilt, is always reported), got {text!r}")
+    return range(low, high + 1)
+
+
+def _buckle(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .io import check_folder, write_vtu
+    from .scenes import buckling
+    from .scenes.scene import ONE_PERCENT_RESOLUTION, load_scene
+
+    overrides = {key: getattr(args, key) for key in ("w", "t", "E", "nu")}
+    try:
+        scene = load_scene(args.scene, overrides)
+        folder = None if args.out is None else check_folder(Path(args.out), args.overwrite)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    if folder is not None and (folder / "buckling.json").exists() and not args.overwrite:
+        raise UsageError(f"output folder {folder} holds another buckling analysis; "
+                         "pass --overwrite to replace it")
+    per_wavelength = scene.elements_per_wavelength or ONE_PERCENT_RESOLUTION
+    per_wavelength += per_wavelength % 2
+    material = scene.material
+    try:
+        modes = buckling.curve(scene.w, material, args.modes, scene.n_r, per_wavelength,
+                               scene.grading, scene.membrane_order)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    tilt = buckling.tilt(modes[0].strip, material)
+    critical = min(modes, key=lambda b: b.delta_c)
+    record = {
+        "modes": [{"m": b.m, "delta_c": b.delta_c, "overtones": b.higher.tolist()}
+                  for b in modes],
+        "critical": {"m": critical.m, "delta_c": critical.delta_c},
+        "tilt": {"m": 1, "delta_c": tilt.delta_c, "bending": tilt.bending,
+                 "geometric": tilt.geometric, "geometric_closed_form": tilt.closed_form},
+        "inputs": {"w": scene.w, "t": scene.t, "E": scene.E, "nu": scene.nu,
+                   "elements_per_wavelength": per_wavelength, "n_r_min": scene.n_r,
+                   "grading": scene.grading, "membrane_order": scene.membrane_order},
+    }
+    if folder is not None:
+        folder.mkdir(parents=True, exist_ok=True)
+        for b in modes:
+            points, triangles, w = buckling.display_mesh(b)
+            write_vtu(folder / f"mode_{b.m:03d}.vtu", points, triangles, w=w)
+        (folder / "buckling.json").write_text(json.dumps(record, indent=1))
+    if args.json:
+        print(json.dumps(record))
+        return 0
+    t2 = scene.t**2
+    print(f"m = 1 (tilt): Delta_c = 0; bending {tilt.bending:.2e} J, "
+          f"int N_xx dA = {tilt.geometric:.6g} J per unit Delta "
+          f"(closed form {tilt.closed_form:.6g})")
+    print(f"{'m':>4} {'delta_c':>12} {'delta_c/t^2':>12}")
+    for b in modes:
+        print(f"{b.m:>4} {b.delta_c:>12.5e} {b.delta_c / t2:>12.5g}")
+    print(f"critical m = {critical.m}, Delta_c = {critical.delta_c:.5e}"
+          + ("" if folder is None else f"; modes written to {folder}"))
     return 0
 
 
@@ -183,6 +273,15 @@ def build_parser() -> argparse.ArgumentParser:
     cylinder.add_argument("--json", action="store_true", help="print one JSON object")
     cylinder.set_defaults(handler=_validate_cylinder)
 
+    disc = cases.add_parser("disc-buckling",
+                            help="disc under uniform radial compression: N_cr a^2 / D")
+    disc.add_argument("--bc", choices=("clamped", "simple"), default="clamped",
+                      help="rim condition")
+    disc.add_argument("--nu", type=_finite, default=PAPER_POISSON_RATIO, help="Poisson ratio")
+    disc.add_argument("--refinements", type=int, default=5, help="mesh refinements (>= 1)")
+    disc.add_argument("--json", action="store_true", help="print one JSON object")
+    disc.set_defaults(handler=_validate_disc)
+
     predict = commands.add_parser("model", help="cone-triangle predictions for (w, m, delta)")
     predict.add_argument("--w", type=_finite, required=True, help="annulus width")
     predict.add_argument("--m", type=_finite, required=True, help="wavenumber")
@@ -205,6 +304,18 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--resume", default=None, metavar="DIR",
                      help="continue an interrupted run from its last accepted step")
     run.set_defaults(handler=_run)
+
+    buckle = commands.add_parser("buckle", help="linear buckling of the flat state: Delta_c(m)")
+    buckle.add_argument("scene", nargs="?", default=None, help="scene file (TOML)")
+    for key in ("w", "t", "E", "nu"):
+        buckle.add_argument(f"--{key}", dest=key, type=_finite, default=None)
+    buckle.add_argument("--modes", type=_mode_range, default=range(2, 61), metavar="A..B",
+                        help="wavenumbers (default 2..60)")
+    buckle.add_argument("--json", action="store_true", help="print one JSON object")
+    buckle.add_argument("--out", default=None, metavar="DIR",
+                        help="write buckling.json and the modes as mode_MMM.vtu")
+    buckle.add_argument("--overwrite", action="store_true", help="replace a previous DIR")
+    buckle.set_defaults(handler=_buckle)
 
     bench = commands.add_parser("bench", help="benchmarks: run time against error")
     bench.add_argument("--quick", action="store_true", help="small cases (under 5 minutes)")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .scene import Scene
+from .scene import MIN_ELEMENTS_PER_WAVELENGTH, Scene
 
 
 def imperfection_field(scene: Scene, p: np.ndarray) -> np.ndarray:
@@ -13,19 +13,47 @@ def imperfection_field(scene: Scene, p: np.ndarray) -> np.ndarray:
     ``mode M``: ``A t cos(M theta) f(r)``; ``random``: ``A t sum_k a_k cos(k theta + phi_k) f(r)``
     over ``k`` in ``mode_band`` with weights ``k**-slope`` normalised to unit maximum, random
     phases and signs from ``seed``.  The radial profile ``f = (1 + (r - 1)/w) / 2`` is smooth and
-    vanishes at no boundary; it grows outward like the opening of a cone.
+    vanishes at no boundary; it grows outward like the opening of a cone.  ``eigen M`` and
+    ``eigen``: ``A t`` times the flat state's buckling mode (:func:`eigenmode`), largest nodal
+    value ``A t``, a crest on ``theta = 0``.
     """
     r, theta = np.hypot(p[0], p[1]), np.arctan2(p[1], p[0])
     profile = 0.5 * (1.0 + (r - 1.0) / scene.w)
     amplitude = scene.amplitude * scene.t
+    if scene.imperfection == "none" or amplitude == 0.0:
+        return 0.0 * r
+    if scene.imperfection.startswith("eigen"):
+        from .buckling import field
+
+        return amplitude * field(eigenmode(scene), p)
     mode = scene.imposed_mode
     if mode is not None:
         return amplitude * np.cos(mode * theta) * profile
-    if scene.imperfection == "none" or amplitude == 0.0:
-        return 0.0 * r
     rng = np.random.default_rng(scene.seed)
     ks = np.arange(scene.mode_band[0], scene.mode_band[1] + 1)
     weights = ks.astype(float) ** -scene.spectral_slope * rng.standard_normal(ks.size)
     phases = rng.uniform(0, 2 * np.pi, ks.size)
     series = sum(a * np.cos(k * theta + ph) for k, a, ph in zip(ks, weights, phases, strict=True))
     return amplitude * series / np.sum(np.abs(weights)) * profile
+
+
+def eigenmode(scene: Scene):
+    """The buckling mode of an ``eigen`` scene on its own ``n_r x n_theta`` mesh.
+
+    ``eigen M`` is wavenumber ``M``; ``eigen`` the one of smallest ``Delta_c`` among the
+    wavenumbers the mesh resolves (``2 <= m <= n_theta / MIN_ELEMENTS_PER_WAVELENGTH``).
+
+    Returns
+    -------
+    annulus.scenes.buckling.BucklingMode
+    """
+    # Imported here: buckling builds on inner_lame, which imports this module.
+    from .buckling import buckling_mode, strip
+
+    bloch = strip(scene.w, scene.material, scene.n_r, scene.n_theta, scene.grading,
+                  scene.membrane_order)
+    mode = scene.imposed_mode
+    if mode is not None:
+        return buckling_mode(bloch, mode)
+    top = min(scene.n_theta // MIN_ELEMENTS_PER_WAVELENGTH, (scene.n_theta - 1) // 4)
+    return min((buckling_mode(bloch, m) for m in range(2, top + 1)), key=lambda b: b.delta_c)

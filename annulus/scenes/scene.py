@@ -34,7 +34,9 @@ class Scene:
     delta_max : float
         Final contraction of the inner rim (paper: 0.267).
     imperfection : str
-        ``"mode M"``, ``"random"`` or ``"none"``.
+        ``"mode M"``, ``"random"``, ``"none"``, ``"eigen M"`` (the linear buckling mode of
+        wavenumber ``M`` of the flat state on the scene's mesh) or ``"eigen"`` (the
+        critical one, full annulus only; :mod:`annulus.scenes.buckling`).
     amplitude : float
         Imperfection amplitude in units of ``t``.
     seed : int
@@ -114,12 +116,16 @@ class Scene:
             object.__setattr__(self, "n_r", max(2, round(n * self.w)))
         if self.sector is not None:
             if mode is None:
-                raise ValueError("sector needs a 'mode M' imperfection: the symmetry is 2 pi / M")
+                raise ValueError("sector needs a 'mode M' or 'eigen M' imperfection: the "
+                                 "symmetry is 2 pi / M")
             if self.sector < 1 or mode % self.sector or self.n_theta % (mode // self.sector):
                 raise ValueError(
                     f"sector = {self.sector} must divide the mode {mode}, and mode/sector = "
                     f"{mode / self.sector:g} must divide n_theta = {self.n_theta}"
                 )
+        if self.imperfection.startswith("eigen") and self.n_theta % 2:
+            raise ValueError(f"an 'eigen' imperfection needs an even n_theta (its Bloch strip "
+                             f"is two columns wide), got {self.n_theta}")
         if mode is not None and self.n_theta / mode < MIN_ELEMENTS_PER_WAVELENGTH:
             raise ValueError(
                 f"n_theta = {self.n_theta} gives {self.n_theta / mode:.1f} elements per "
@@ -128,15 +134,16 @@ class Scene:
 
     @property
     def imposed_mode(self) -> int | None:
-        """The mode of a ``"mode M"`` imperfection, else None."""
+        """The mode of a ``"mode M"`` or ``"eigen M"`` imperfection, else None."""
         kind, *rest = self.imperfection.split()
-        if kind == "mode":
+        if kind in ("mode", "eigen") and rest:
             if len(rest) != 1 or not rest[0].isdigit() or int(rest[0]) < 2:
-                raise ValueError(f"imperfection 'mode M' needs an integer M >= 2, got {rest}")
+                raise ValueError(f"imperfection '{kind} M' needs an integer M >= 2, got {rest}")
             return int(rest[0])
-        if kind not in ("random", "none") or rest:
+        if kind not in ("random", "none", "eigen") or rest:
             raise ValueError(
-                f"imperfection must be 'mode M', 'random' or 'none', got {self.imperfection!r}"
+                "imperfection must be 'mode M', 'eigen M', 'eigen', 'random' or 'none', "
+                f"got {self.imperfection!r}"
             )
         return None
 
