@@ -165,7 +165,7 @@ def test_strip_thresholds_are_those_of_the_full_annulus_tangent():
 def test_tilt_costs_no_bending_and_lowers_the_energy():
     s = buckling.strip(1.0, MATERIAL, 4, 192)
     tilt = buckling.tilt(s, MATERIAL)
-    assert abs(tilt.bending) < 1e-10 * MATERIAL.B
+    assert abs(tilt.bending) < 1e-8 * MATERIAL.B  # round-off of x^T K x
     assert tilt.geometric < 0.0
     assert tilt.geometric == pytest.approx(tilt.closed_form, rel=5e-4)
     assert tilt.delta_c == 0.0

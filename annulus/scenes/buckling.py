@@ -128,6 +128,24 @@ def strip(w: float, material: Material, n_r: int, n_theta: int, grading: float =
     The prestress is computed on the strip itself: the inner rim drawn in by ``Delta = 1``
     and the cuts identified by the rotated periodic ties, which admit the axisymmetric
     Lamé state exactly as the full annulus does.
+
+    Parameters
+    ----------
+    w : float
+        Annulus width (inner radius 1).
+    material : Material
+        Moduli and thickness.
+    n_r, n_theta : int
+        Rows across the width and columns around the full annulus (even).
+    grading : float
+        Radial grading toward the inner rim, as in :func:`annulus.engine.mesh.annulus`.
+    membrane_order : int
+        Lagrange order of the membrane.
+
+    Raises
+    ------
+    ValueError
+        If ``n_theta`` is odd or below 4.
     """
     if n_theta < 4 or n_theta % 2:
         raise ValueError(f"the Bloch strip needs an even n_theta >= 4, got {n_theta}")
@@ -197,6 +215,16 @@ class BucklingMode:
 
 def buckling_mode(strip: Strip, m: int, count: int = 3) -> BucklingMode:
     """The ``count`` lowest critical contractions of wavenumber ``m >= 2`` on ``strip``.
+
+    Parameters
+    ----------
+    strip : Strip
+        The Bloch strip (:func:`strip`).
+    m : int
+        Wavenumber.
+    count : int
+        How many distinct critical contractions to look for (the first is ``delta_c``, the
+        rest ``higher``; ARPACK may return fewer).
 
     Raises
     ------
@@ -272,8 +300,8 @@ def display_mesh(mode: BucklingMode, max_rings: int = 40, per_wavelength: int = 
     """A lighter full-annulus triangulation of the mode for viewing (e.g. ParaView).
 
     Every ring up to ``max_rings`` rings (inner and outer rim always kept) and about
-    ``per_wavelength`` columns per wavelength of the mesh's vertices, with the seam
-    ``theta = 2 pi`` duplicated.
+    ``per_wavelength`` columns per wavelength (at least 96 around, as the mesh allows) of
+    the mesh's vertices, with the seam ``theta = 2 pi`` duplicated.
 
     Returns
     -------
@@ -286,7 +314,7 @@ def display_mesh(mode: BucklingMode, max_rings: int = 40, per_wavelength: int = 
     s = mode.strip
     values = vertex_values(mode)
     rings = np.unique(np.linspace(0, s.n_r, min(s.n_r, max_rings) + 1).round().astype(int))
-    step = max(1, s.n_theta // (per_wavelength * mode.m))
+    step = max(1, s.n_theta // max(per_wavelength * mode.m, 96))
     columns = np.arange(0, s.n_theta + 1, step)
     if columns[-1] != s.n_theta:
         columns = np.append(columns, s.n_theta)

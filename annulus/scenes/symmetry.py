@@ -37,7 +37,15 @@ def cyclic_ties(space: FvKSpace, angle: float) -> list[Tie]:
     )
 
     def by_radius(dofs, locations):
-        return {round(float(np.hypot(*locations[:, d])), 9): d for d in dofs}
+        return {float(np.hypot(*locations[:, d])): d for d in dofs}
+
+    def at(table, radius):
+        # Nearest, not rounded, radii: a rounded key splits images that straddle a rounding
+        # boundary (e.g. 1.0235546875 on a w = 0.2 strip).
+        nearest = min(table, key=lambda r: abs(r - radius))
+        if abs(nearest - radius) > 1e-9:
+            raise ValueError(f"no DOF on the first cut at radius {radius}")
+        return table[nearest]
 
     ties = []
     c, s = np.cos(angle), np.sin(angle)
@@ -46,7 +54,7 @@ def cyclic_ties(space: FvKSpace, angle: float) -> list[Tie]:
     for k in range(2):
         for radius, slave in by_radius(ub.get_dofs(on_second).all(f"u^{k + 1}"),
                                        ub.doflocs).items():
-            ties.append((slave, np.array([masters[0][radius], masters[1][radius]]),
+            ties.append((slave, np.array([at(masters[0], radius), at(masters[1], radius)]),
                          rotation[k]))
     # Edge-normal DOF signs: a linear function whose normal derivative on the cut is +1.
     sign_first = space.project_w(lambda p: p[1])
@@ -55,7 +63,7 @@ def cyclic_ties(space: FvKSpace, angle: float) -> list[Tie]:
         first = by_radius(wb.get_dofs(on_first).all(name), wb.doflocs)
         second = by_radius(wb.get_dofs(on_second).all(name), wb.doflocs)
         for radius, slave in second.items():
-            master = first[radius]
+            master = at(first, radius)
             factor = np.sign(sign_second[slave] * sign_first[master]) if sign else 1.0
             ties.append((space.n_u + slave, np.array([space.n_u + master]),
                          np.array([factor])))
