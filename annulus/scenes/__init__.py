@@ -3,7 +3,8 @@
 - :mod:`~annulus.scenes.scene` -- the :class:`Scene` inputs and the TOML reader,
 - :mod:`~annulus.scenes.imperfections` -- stress-free reference deflections,
 - :mod:`~annulus.scenes.symmetry` -- cyclic sectors (ties across the cuts),
-- :mod:`~annulus.scenes.inner_lame` -- the inner-Lamé rim conditions and :class:`InnerLame`.
+- :mod:`~annulus.scenes.inner_lame` -- the inner-Lamé rim conditions and :class:`InnerLame`,
+- :mod:`~annulus.scenes.buckling` -- linear buckling of the flat state, ``Delta_c(m)``.
 """
 
 from .inner_lame import InnerLame
