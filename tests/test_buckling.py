@@ -255,6 +255,11 @@ def test_buckle_command(tmp_path, capsys):
     assert record["tilt"]["delta_c"] == 0.0 and record["tilt"]["geometric"] < 0
     assert sorted(p.name for p in out.iterdir()) == [
         "buckling.json", "mode_002.vtu", "mode_003.vtu", "mode_004.vtu"]
+    import meshio
+
+    written = meshio.read(out / "mode_003.vtu")
+    assert np.max(np.abs(written.point_data["w"])) == pytest.approx(1.0)
+    assert json.loads((out / "buckling.json").read_text()) == record
     assert main(["buckle", "--modes", "2..2", "--out", str(out)]) == 2
     assert "--overwrite" in capsys.readouterr().err
 
