@@ -156,13 +156,13 @@ def _buckle(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(record))
         return 0
-    t2 = scene.t**2
+    scale = 12.0 / scene.t**2  # lambda = Y' Delta_c / B, independent of t (docs/wavenumber.md)
     print(f"m = 1 (tilt): Delta_c = 0; bending {tilt.bending:.2e} J, "
           f"int N_xx dA = {tilt.geometric:.6g} J per unit Delta "
           f"(closed form {tilt.closed_form:.6g})")
-    print(f"{'m':>4} {'delta_c':>12} {'delta_c/t^2':>12}")
+    print(f"{'m':>4} {'delta_c':>12} {'12 delta_c/t^2':>15}")
     for b in modes:
-        print(f"{b.m:>4} {b.delta_c:>12.5e} {b.delta_c / t2:>12.5g}")
+        print(f"{b.m:>4} {b.delta_c:>12.5e} {b.delta_c * scale:>15.5g}")
     print(f"critical m = {critical.m}, Delta_c = {critical.delta_c:.5e}"
           + ("" if folder is None else f"; modes written to {folder}"))
     return 0
