@@ -172,6 +172,16 @@ def test_tilt_costs_no_bending_and_lowers_the_energy():
     assert buckling.tilt_curvature(0.2, MATERIAL) < 0.0
 
 
+def test_cyclic_ties_pair_radii_on_a_rounding_boundary():
+    # w = 0.67 with 128 rows puts a cut DOF at r = 1.0235546875, where rounding the two cuts'
+    # radii to 9 digits disagreed (KeyError in cyclic_ties before it matched nearest radii).
+    s = buckling.strip(0.67, MATERIAL, 128, 1200)
+    wb = s.space.bending_basis
+    second = s.space.mesh.facets_satisfying(
+        lambda p: np.abs(-np.sin(s.angle) * p[0] + np.cos(s.angle) * p[1]) < 1e-10)
+    assert len(s.ties) == wb.get_dofs(second).all().size
+
+
 def test_bad_wavenumbers_are_refused():
     s = buckling.strip(1.0, MATERIAL, 2, 32)
     for m in (1, 8):

@@ -41,7 +41,7 @@ def cyclic_ties(space: FvKSpace, angle: float) -> list[Tie]:
 
     def at(table, radius):
         # Nearest, not rounded, radii: a rounded key splits images that straddle a rounding
-        # boundary (e.g. 1.0235546875 on a w = 0.2 strip).
+        # boundary (e.g. 1.0235546875 on a w = 0.67 sector with 128 rows).
         nearest = min(table, key=lambda r: abs(r - radius))
         if abs(nearest - radius) > 1e-9:
             raise ValueError(f"no DOF on the first cut at radius {radius}")
