@@ -49,7 +49,7 @@ CLI_CASES = [
     (RUN + ["--sector", "0"], "sector (wavelengths simulated) must be >= 1"),
     (RUN + ["--grading", "1"], "grading must lie in [0, 1)"),
     (RUN + ["--imperfection", "random", "--seed", "-3"], "seed must be >= 0"),
-    (RUN + ["--imperfection", ""], "imperfection must be 'mode M', 'random' or 'none'"),
+    (RUN + ["--imperfection", ""], "imperfection must be 'mode M', 'eigen M', 'eigen', 'random' or 'none'"),
     (RUN + ["--imperfection", "mode \u00b2"], "integer M >= 2"),
     (RUN + ["--sector", "1", "--n-theta", "50"], "must divide n_theta = 50"),
     (RUN + ["--elements-per-wavelength", "8"], "give one or the other"),
