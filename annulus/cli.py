@@ -82,6 +82,7 @@ _RUN_FLAGS = {
     "w": float, "t": float, "E": float, "nu": float, "delta_max": float,
     "imperfection": str, "amplitude": float, "seed": int, "n_r": int, "n_theta": int,
     "grading": float, "sector": int, "elements_per_wavelength": int,
+    "rim": str,
 }
 
 

@@ -68,7 +68,7 @@ def test_singular_constraint_set_fails_clearly():
     def unpinned(delta):
         constraints = Constraints(setup.space.size)
         for k, trig in ((0, np.cos), (1, np.sin)):
-            dofs = setup._inner_u[k]
+            dofs = setup.inner_u[k]
             theta = np.arctan2(ub.doflocs[1, dofs], ub.doflocs[0, dofs])
             constraints.fix(dofs, -delta * trig(theta))
         return constraints.build()

@@ -72,6 +72,9 @@ class FvKProblem:
         self.K_membrane = asm(forms.membrane_tangent(material), ub).tocsr()
         self.K_bending = asm(forms.bending_tangent(material), wb).tocsr()
         self.load = asm(forms.pressure_load, wb, p=float(pressure)) if pressure else np.zeros(wb.N)
+        #: Dead in-plane load on the membrane DOFs (N), e.g. rim tractions; a scene that
+        #: steps a traction sets it before each solve (:class:`annulus.scenes.lame.Lame`).
+        self.membrane_load = np.zeros(ub.N)
         self._membrane_factor: tuple[int, np.ndarray, object] | None = None
         self._kernel = (
             TangentKernel(space, material, self.K_membrane, self.K_bending)
@@ -98,7 +101,7 @@ class FvKProblem:
         return {
             "stretching": float(asm(forms.stretching_energy(self.material), basis, eps=f.eps)),
             "bending": float(asm(forms.bending_energy(self.material), basis, kappa=f.kappa)),
-            "work": float(self.load @ w),
+            "work": float(self.load @ w + self.membrane_load @ x[: self.space.n_u]),
         }
 
     def element_energies(self, x: np.ndarray) -> dict[str, np.ndarray]:
@@ -112,12 +115,13 @@ class FvKProblem:
 
     def energy(self, x: np.ndarray) -> float:
         """Total energy ``E = stretching + bending - work`` (J)."""
-        _, w = self.space.split(x)
+        u, w = self.space.split(x)
         f = self.fields(x)
         basis = self.space.bending_basis
         stretching = asm(forms.stretching_energy(self.material), basis, eps=f.eps)
         dw = w - self.w0
-        return float(stretching + 0.5 * dw @ (self.K_bending @ dw) - self.load @ w)
+        work = self.load @ w + self.membrane_load @ u
+        return float(stretching + 0.5 * dw @ (self.K_bending @ dw) - work)
 
     def residual(self, x: np.ndarray) -> np.ndarray:
         """Gradient ``dE/dx`` (N for displacement DOFs, N m for slope DOFs)."""
@@ -155,14 +159,14 @@ class FvKProblem:
             factor = factorize(T_u.T @ self.K_membrane @ T_u)
             self._membrane_factor = (key, columns, (T_u, factor))
         _, columns, (T_u, factor) = self._membrane_factor
-        r_u = self._state_residual(self.fields(x))[0]
+        r_u = self._state_residual(self.fields(x))[0] - self.membrane_load
         return columns, factor.solve(-(T_u.T @ r_u))
 
     def _residual(self, x: np.ndarray, f: Fields) -> np.ndarray:
         _, w = self.space.split(x)
         r_u, r_w = self._state_residual(f)
         r_w = r_w + self.K_bending @ (w - self.w0) - self.load
-        return np.concatenate([r_u, r_w])
+        return np.concatenate([r_u - self.membrane_load, r_w])
 
     def _state_residual(self, f: Fields) -> tuple[np.ndarray, np.ndarray]:
         if self._kernel is not None:

@@ -1,14 +1,26 @@
 """The inner-Lamé problem: an annulus whose inner rim is drawn onto a smaller cylinder.
 
-Inner rim (r = 1): u_r = -Delta and u_theta = 0 at every membrane DOF, w free; the
-rigid vertical translation is removed by requiring the mean of the nodal
-deflections on the inner rim to vanish (``Constraints.zero_mean``), which pins no
-point and does not bias the shape.  Outer rim (r = 1 + w): free.
+The rim conditions at the inner rim (r = 1), by the scene key ``rim`` (the paper's
+Methods contrast the three):
 
-:class:`InnerLame` puts together the pieces of :mod:`annulus.scenes`: the mesh and
-spaces of a :class:`~annulus.scenes.scene.Scene`, its stress-free imperfection
-(:mod:`~annulus.scenes.imperfections`), the cyclic ties of a sector
-(:mod:`~annulus.scenes.symmetry`) and the rim conditions at each Delta.
+``"inner-lame"`` (default, the paper's)
+    u_r = -Delta and u_theta = 0 at every membrane DOF, w free; the rigid vertical
+    translation is removed by requiring the mean of the nodal deflections on the rim
+    to vanish (``Constraints.zero_mean``), which pins no point and does not bias the shape.
+``"clamped"``
+    u_r = -Delta, u_theta = 0, and the deflection and its normal slope held at their
+    stress-free values (w = w0, dw/dn = dw0/dn: every bending DOF on the rim), as a
+    rim glued to a rigid ring (Mora & Boudaoud 2006).
+``"slip"``
+    u_r = -Delta only: the rim stays on the cylinder of radius 1 - Delta but may slide
+    along it and lift off the plane (Pocivavsek et al. 2008).  The rigid rotation about
+    the axis, a zero-energy mode, is removed by holding u_theta = 0 at one rim DOF (a
+    gauge choice: FvK strains are linear in u, so no state's energy depends on it).
+
+Outer rim (r = 1 + w): free.
+
+:class:`InnerLame` adds the rim conditions at each Delta to the discretized annulus
+of :class:`~annulus.scenes.sheet.AnnularSheet`.
 """
 
 from __future__ import annotations
@@ -18,14 +30,9 @@ from collections.abc import Callable
 import numpy as np
 
 from ..engine.constraints import AffineConstraint, Constraints
-from ..engine.fvk import FvKProblem
-from ..engine.mesh import annulus
-from ..engine.space import FvKSpace
 from ..solve.continuation import PathOptions, PathState, Step, follow
 from ..solve.minimizer import NewtonOptions
-from .imperfections import imperfection_field
-from .scene import Scene
-from .symmetry import cyclic_ties, project_periodic, rotate_copies
+from .sheet import AnnularSheet
 
 
 def draw_onto_cylinder(constraints: Constraints, basis, dofs: dict[int, np.ndarray],
@@ -39,40 +46,41 @@ def draw_onto_cylinder(constraints: Constraints, basis, dofs: dict[int, np.ndarr
     return fixed
 
 
-class InnerLame:
-    """The discretized scene: mesh, spaces, FvK problem and the boundary conditions at Delta.
+def slide_on_cylinder(constraints: Constraints, basis, dofs: dict[int, np.ndarray],
+                      delta: float) -> set[int]:
+    """Impose ``u . e_r = -delta`` at the rim's membrane ``dofs``; return the constrained DOFs.
 
-    With ``scene.sector = k`` only the sector ``0 <= theta <= Theta = 2 pi k / m`` is
-    meshed and its two cuts are identified (cyclic symmetry,
-    :func:`annulus.scenes.symmetry.cyclic_ties`).
+    At each rim point the component with the larger direction cosine is tied to the
+    other, ``u_x = (-delta - u_y sin theta) / cos theta`` or the converse, so no tie
+    divides by a small number.  The rigid rotation is fixed at the point nearest
+    ``theta = 0``, where ``u = -delta e_r`` is prescribed.
+    """
+    theta = np.arctan2(basis.doflocs[1, dofs[0]], basis.doflocs[0, dofs[0]])
+    pinned = int(np.argmin(np.abs(theta)))
+    fixed = draw_onto_cylinder(constraints, basis,
+                               {k: dofs[k][pinned : pinned + 1] for k in range(2)}, delta)
+    for i, angle in enumerate(theta):
+        if i == pinned:
+            continue
+        c, s = np.cos(angle), np.sin(angle)
+        ux, uy = int(dofs[0][i]), int(dofs[1][i])
+        if abs(c) >= abs(s):
+            constraints.tie(ux, np.array([uy]), np.array([-s / c]), -delta / c)
+            fixed.add(ux)
+        else:
+            constraints.tie(uy, np.array([ux]), np.array([-c / s]), -delta / s)
+            fixed.add(uy)
+    return fixed
+
+
+class InnerLame(AnnularSheet):
+    """The inner-Lamé scene: an :class:`AnnularSheet` whose inner rim is drawn in by Delta.
 
     Parameters
     ----------
     scene : Scene
-        The inputs.
+        The inputs; ``scene.rim`` selects the rim condition.
     """
-
-    def __init__(self, scene: Scene) -> None:
-        self.scene = scene
-        self.copies = 1 if scene.sector is None else scene.imposed_mode // scene.sector
-        self.angle = 2 * np.pi / self.copies
-        self.columns = scene.n_theta // self.copies
-        self.mesh = annulus(scene.w, scene.n_r, self.columns, scene.grading,
-                            sector=None if self.copies == 1 else self.angle)
-        self.space = FvKSpace(self.mesh, scene.membrane_order)
-        self.radii = np.unique(np.round(np.hypot(*self.mesh.p), 12))
-        ub, wb = self.space.membrane_basis, self.space.bending_basis
-        inner = self.mesh.facets_satisfying(lambda p: np.hypot(p[0], p[1]) < 1.0 + 1e-9)
-        self._inner_u = {c: ub.get_dofs(inner).all(f"u^{c + 1}") for c in range(2)}
-        inner_w = wb.get_dofs(inner).all("u")
-        self._ties = [] if self.copies == 1 else cyclic_ties(self.space, self.angle)
-        self.w0 = project_periodic(self.space, self._ties, lambda p: imperfection_field(scene, p))
-        self.problem = FvKProblem(self.space, scene.material, w0=self.w0)
-        slaves = {slave for slave, _, _ in self._ties}
-        masters = {int(m) for _, ms, _ in self._ties for m in ms}
-        # zero_mean eliminates the first DOF of the set, which must not be a tie's master.
-        rim = [int(d) for d in self.space.w_dofs(inner_w) if d not in slaves]
-        self._inner_w = np.array(sorted(rim, key=lambda d: d in masters))
 
     def follow(
         self,
@@ -94,35 +102,20 @@ class InnerLame:
         return follow(self.problem, self.constraint, scene.delta_max, self.reference_state(),
                       options, newton, on_step, start)
 
-    def reference_state(self) -> np.ndarray:
-        """The stress-free start: ``u = 0`` and ``w = w0``."""
-        return self.space.join(np.zeros(self.space.n_u), self.w0)
-
-    def ring(self, j: int) -> np.ndarray:
-        """Node indices of ring ``j`` (0: inner rim, n_r: outer rim), by increasing theta.
-
-        For a sector the node on the second cut is left out (it is the image of the first).
-        """
-        per_ring = self.columns if self.copies == 1 else self.columns + 1
-        return j * per_ring + np.arange(self.columns)
-
-    def full_ring(self, nodal: np.ndarray, j: int) -> np.ndarray:
-        """Ring ``j`` of a nodal point field ``(2 or 3, n_nodes)`` over the full annulus.
-
-        A sector's ring is rotated ``copies - 1`` times about the axis, which is exact for
-        the cyclically symmetric state.
-        """
-        return rotate_copies(nodal[:, self.ring(j)], self.copies)
-
     def constraint(self, delta: float) -> AffineConstraint:
-        """Inner rim drawn in by ``delta`` onto the cylinder of radius 1 - delta."""
+        """Inner rim drawn in by ``delta`` onto the cylinder of radius 1 - delta (scene ``rim``)."""
         constraints = Constraints(self.space.size)
-        fixed = draw_onto_cylinder(constraints, self.space.membrane_basis,
-                                   self._inner_u, delta)
-        for slave, masters, coefficients in self._ties:
+        rim = self.scene.rim
+        draw = slide_on_cylinder if rim == "slip" else draw_onto_cylinder
+        fixed = draw(constraints, self.space.membrane_basis, self.inner_u, delta)
+        if rim == "clamped":
+            constraints.fix(self.inner_bending, self.w0[self.inner_bending - self.space.n_u])
+            fixed.update(int(d) for d in self.inner_bending)
+        for slave, masters, coefficients in self.ties:
             if slave not in fixed:
                 constraints.tie(slave, masters, coefficients)
-        constraints.zero_mean(self._inner_w)
+        if rim != "clamped":
+            constraints.zero_mean(self.inner_w)
         return constraints.build()
 
 

@@ -15,6 +15,8 @@ from pathlib import Path
 
 from ..engine.material import Material
 
+#: The inner-rim conditions (:mod:`annulus.scenes.inner_lame` implements them).
+RIMS = ("inner-lame", "clamped", "slip")
 #: Fewest elements per wavelength 2 pi / m along the inner rim a scene accepts.
 MIN_ELEMENTS_PER_WAVELENGTH = 6
 #: Elements per wavelength (and per unit width) at which the outer-region energy of the
@@ -56,6 +58,9 @@ class Scene:
         ``n_r``/``n_theta``: ``n_theta = N M`` and ``n_r = max(2, round(N w))``.
         :data:`ONE_PERCENT_RESOLUTION` reaches 1 % on the outer-region energy of the
         representative sample (docs/performance.md).
+    rim : str
+        Inner-rim condition: ``"inner-lame"`` (the paper's), ``"clamped"`` or ``"slip"``
+        (:mod:`annulus.scenes.inner_lame`).
     sector : int, optional
         Simulate ``sector`` wavelengths of a ``mode M`` scene with cyclic symmetry
         (``M`` must be a multiple of it, and ``n_theta`` of ``M / sector``); energies
@@ -79,6 +84,7 @@ class Scene:
     first_step: float = 1e-4
     max_step: float = 0.02
     elements_per_wavelength: int | None = None
+    rim: str = "inner-lame"
     sector: int | None = None
 
     def __post_init__(self) -> None:
@@ -102,6 +108,11 @@ class Scene:
         lo, hi = self.mode_band
         if not 2 <= lo <= hi:
             raise ValueError(f"mode_band must satisfy 2 <= m_lo <= m_hi, got {self.mode_band}")
+        if self.rim not in RIMS:
+            raise ValueError(f"rim must be one of {list(RIMS)}, got {self.rim!r}")
+        if self.rim == "slip" and self.sector is not None:
+            raise ValueError("rim = 'slip' needs the full annulus: a sliding rim collapses "
+                             "into a fold, which no cyclic sector can hold; drop sector")
         mode = self.imposed_mode
         if self.elements_per_wavelength is not None:
             if mode is None or self.elements_per_wavelength < MIN_ELEMENTS_PER_WAVELENGTH:

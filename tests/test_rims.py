@@ -1,0 +1,68 @@
+"""Rim variants (issue 14): clamped and sliding inner rims against the paper's inner Lamé."""
+
+import numpy as np
+import pytest
+
+from annulus.scenes import InnerLame, Scene, load_scene
+from annulus.solve.continuation import tangent_predictor
+from annulus.solve.minimizer import NewtonOptions, minimize
+
+SMALL = dict(w=0.5, t=5e-3, n_r=3, n_theta=48, imperfection="random", amplitude=0.5,
+             mode_band=(2, 8))
+DELTA = 1e-3
+
+
+def _solve(rim: str):
+    setup = InnerLame(Scene(**SMALL, rim=rim))
+    old, new = setup.constraint(0.0), setup.constraint(DELTA)
+    guess = tangent_predictor(setup.problem, setup.reference_state(), old, new)
+    result = minimize(setup.problem, guess, new,
+                      NewtonOptions(energy_scale=1e-6 * setup.scene.material.B,
+                                    max_iterations=100))
+    assert result.converged and result.negative_eigenvalues == 0
+    return setup, result
+
+
+def _rim_displacement(setup, x):
+    u, _ = setup.space.split(x)
+    ub = setup.space.membrane_basis
+    dofs = setup.inner_u
+    theta = np.arctan2(ub.doflocs[1, dofs[0]], ub.doflocs[0, dofs[0]])
+    ux, uy = u[dofs[0]], u[dofs[1]]
+    return (ux * np.cos(theta) + uy * np.sin(theta),
+            -ux * np.sin(theta) + uy * np.cos(theta))
+
+
+@pytest.mark.parametrize("rim", ["inner-lame", "clamped", "slip"])
+def test_rim_conditions_hold_to_round_off(rim):
+    setup, result = _solve(rim)
+    u_r, u_theta = _rim_displacement(setup, result.x)
+    assert np.allclose(u_r, -DELTA, rtol=0, atol=1e-14)
+    if rim == "slip":
+        # Free to slide: the random imperfection makes the rim move azimuthally.
+        assert np.abs(u_theta).max() > 1e-3 * DELTA
+        assert np.abs(u_theta).min() < 1e-15  # the one pinned point (rotation gauge)
+    else:
+        assert np.abs(u_theta).max() < 1e-14
+    _, w = setup.space.split(result.x)
+    rim_w = setup.inner_bending - setup.space.n_u
+    if rim == "clamped":
+        assert np.abs(w[rim_w] - setup.w0[rim_w]).max() < 1e-15
+    else:
+        assert np.abs(w[rim_w] - setup.w0[rim_w]).max() > 1e-6 * SMALL["t"]
+
+
+def test_energy_orders_with_the_admissible_sets():
+    """clamped ⊂ inner-Lamé ⊂ slip as admissible sets: near the stress-free start, where the
+    energy is convex, their minima must order the other way round."""
+    energies = {rim: _solve(rim)[1].energy for rim in ("clamped", "inner-lame", "slip")}
+    assert energies["slip"] < energies["inner-lame"] < energies["clamped"]
+
+
+@pytest.mark.parametrize(("overrides", "message"), [
+    ({"rim": "glued"}, "rim must be one of"),
+    ({"rim": "slip", "imperfection": "mode 6", "sector": 1}, "needs the full annulus"),
+])
+def test_bad_rims_are_refused(overrides, message):
+    with pytest.raises(ValueError, match=message):
+        load_scene(None, {**{k: v for k, v in SMALL.items() if k != "mode_band"}, **overrides})
