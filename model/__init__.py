@@ -6,6 +6,7 @@ angles in radians. Depends on numpy and scipy only (meshio is imported lazily fo
 See ``docs/model.md``.
 """
 
+from model import lame
 from model.cone import ConeSolution, cone, rho_c_approx
 from model.energy import (
     bending_energy,
@@ -42,6 +43,7 @@ __all__ = [
     "curvature_energy",
     "flat_geometry",
     "format_predictions",
+    "lame",
     "m_min",
     "phi_t",
     "predictions",

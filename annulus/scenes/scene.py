@@ -15,6 +15,8 @@ from pathlib import Path
 
 from ..engine.material import Material
 
+#: The problems a scene can pose (:mod:`annulus.scenes.inner_lame`, :mod:`annulus.scenes.lame`).
+PROBLEMS = ("inner-lame", "lame")
 #: The inner-rim conditions (:mod:`annulus.scenes.inner_lame` implements them).
 RIMS = ("inner-lame", "clamped", "slip")
 #: Fewest elements per wavelength 2 pi / m along the inner rim a scene accepts.
@@ -58,6 +60,13 @@ class Scene:
         ``n_r``/``n_theta``: ``n_theta = N M`` and ``n_r = max(2, round(N w))``.
         :data:`ONE_PERCENT_RESOLUTION` reaches 1 % on the outer-region energy of the
         representative sample (docs/performance.md).
+    problem : str
+        ``"inner-lame"`` (the paper's: the inner rim drawn in by Delta) or ``"lame"`` (the
+        classical Lamé problem: tensions at both rims, :mod:`annulus.scenes.lame`).
+    tension_in, tension_out : float
+        Rim tensions (N/m) of the ``"lame"`` problem; the path steps the ratio
+        ``tau = T_in / T_out`` from 0 to ``tension_in / tension_out`` at fixed ``tension_out``
+        (``first_step`` and ``max_step`` are then increments of ``tau``).
     rim : str
         Inner-rim condition: ``"inner-lame"`` (the paper's), ``"clamped"`` or ``"slip"``
         (:mod:`annulus.scenes.inner_lame`).
@@ -84,6 +93,9 @@ class Scene:
     first_step: float = 1e-4
     max_step: float = 0.02
     elements_per_wavelength: int | None = None
+    problem: str = "inner-lame"
+    tension_in: float = 0.0
+    tension_out: float = 0.0
     rim: str = "inner-lame"
     sector: int | None = None
 
@@ -108,6 +120,22 @@ class Scene:
         lo, hi = self.mode_band
         if not 2 <= lo <= hi:
             raise ValueError(f"mode_band must satisfy 2 <= m_lo <= m_hi, got {self.mode_band}")
+        if self.problem not in PROBLEMS:
+            raise ValueError(f"problem must be one of {list(PROBLEMS)}, got {self.problem!r}")
+        if self.problem == "lame":
+            if not (self.tension_out > 0 and self.tension_in > 0):
+                raise ValueError("problem = 'lame' needs tension_in > 0 and tension_out > 0 "
+                                 f"(N/m), got {self.tension_in} and {self.tension_out}")
+            if self.tension_in / self.tension_out >= 1.0 + self.w:
+                raise ValueError(
+                    f"tension_in / tension_out = {self.tension_in / self.tension_out:g} must be "
+                    f"< 1 + w = {1.0 + self.w:g}: beyond it a bendable sheet under dead rim "
+                    "loads has no equilibrium (docs/scenes.md)")
+            if self.rim != "inner-lame":
+                raise ValueError("rim conditions belong to the inner-lame problem; the lame "
+                                 f"problem's rims carry tensions (got rim = {self.rim!r})")
+        elif self.tension_in or self.tension_out:
+            raise ValueError("tension_in and tension_out need problem = 'lame'")
         if self.rim not in RIMS:
             raise ValueError(f"rim must be one of {list(RIMS)}, got {self.rim!r}")
         if self.rim == "slip" and self.sector is not None:
@@ -178,14 +206,18 @@ def load_scene(path: str | Path | None = None, overrides: dict | None = None) ->
         Unknown keys, a missing or malformed file, or out-of-range values.
     """
     table = default_scene_table()
+    given = {k: v for k, v in (overrides or {}).items() if v is not None}
     if path is not None:
         try:
-            table.update(tomllib.loads(Path(path).read_text()))
+            given = {**tomllib.loads(Path(path).read_text()), **given}
         except FileNotFoundError:
             raise ValueError(f"scene file {path} does not exist") from None
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
             raise ValueError(f"scene file {path} is not valid TOML: {err}") from None
-    table.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    if given.get("problem") == "lame" and "delta_max" in given:
+        raise ValueError("delta_max belongs to the inner-lame problem; the lame problem is "
+                         "loaded by tension_in and tension_out")
+    table.update(given)
     known = {f.name for f in fields(Scene)}
     unknown = sorted(set(table) - known)
     if unknown:
