@@ -63,6 +63,25 @@ def _validate_cylinder(args: argparse.Namespace) -> int:
     return 0
 
 
+def _validate_lame_threshold(args: argparse.Namespace) -> int:
+    from validation.lame_threshold import run
+
+    if not (args.w > 0 and args.n_r >= 2 and args.n_theta >= 8):
+        raise UsageError(f"need --w > 0, --n-r >= 2 and --n-theta >= 8, got {args.w}, "
+                         f"{args.n_r}, {args.n_theta}")
+    out = run(args.w, args.n_r, args.n_theta)
+    record = {"w": out.w, "tau_c": out.tau_c, "tau_c_exact": out.tau_c_exact,
+              "rel_error": out.rel_error, "hoop_stress_error": out.stress_error,
+              "wall_s": out.wall_s}
+    if args.json:
+        print(json.dumps(record))
+    else:
+        print(f"tau_c        {out.tau_c:.9f}   (FE membrane solution)")
+        print(f"tau_c_exact  {out.tau_c_exact:.9f}   (2 R^2 / (1 + R^2), R = 1 + w)")
+        print(f"rel_error    {out.rel_error:+.3e}")
+    return 0
+
+
 def _model(args: argparse.Namespace) -> int:
     import model
 
@@ -183,6 +202,13 @@ def build_parser() -> argparse.ArgumentParser:
     cylinder.add_argument("--order", type=int, choices=(1, 2, 3), default=3, help="membrane order")
     cylinder.add_argument("--json", action="store_true", help="print one JSON object")
     cylinder.set_defaults(handler=_validate_cylinder)
+    threshold = cases.add_parser("lame-threshold",
+                                 help="tension ratio at which the flat Lame annulus compresses")
+    threshold.add_argument("--w", type=_finite, default=1.0, help="annulus width (default 1)")
+    threshold.add_argument("--n-r", type=int, default=8, help="element rows (default 8)")
+    threshold.add_argument("--n-theta", type=int, default=96, help="element columns (default 96)")
+    threshold.add_argument("--json", action="store_true", help="print one JSON object")
+    threshold.set_defaults(handler=_validate_lame_threshold)
 
     predict = commands.add_parser("model", help="cone-triangle predictions for (w, m, delta)")
     predict.add_argument("--w", type=_finite, required=True, help="annulus width")

@@ -1,5 +1,7 @@
 """The classical Lamé problem (issue 14): closed forms, the FE threshold, tensions, gauge."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -113,3 +115,16 @@ def test_gauge_leaves_the_flat_solution_axisymmetric():
 def test_bad_lame_scenes_are_refused(overrides, message):
     with pytest.raises(ValueError, match=message):
         load_scene(None, {"w": W, **overrides})
+
+
+def test_validate_lame_threshold_prints_the_documented_keys(capsys):
+    from annulus.cli import main
+
+    assert main(["validate", "lame-threshold", "--w", "0.5", "--n-r", "4", "--n-theta", "48",
+                 "--json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert set(record) == {"w", "tau_c", "tau_c_exact", "rel_error", "hoop_stress_error",
+                           "wall_s"}
+    assert record["tau_c_exact"] == pytest.approx(2 * 1.5**2 / (1 + 1.5**2))
+    assert abs(record["rel_error"]) < 1e-3
+    assert main(["validate", "lame-threshold", "--w", "-1"]) == 2
