@@ -1,16 +1,17 @@
 """Rim variants and the Lamé problem: the studies of docs/scenes.md.
 
-``python -m validation.rim_variants [--quick] [--out DIR]`` runs three studies and
-writes ``DIR/scenes.json`` and the plots ``DIR/scenes_*.png``:
+``python -m validation.rim_variants [--quick] [--only NAME ...] [--out DIR]`` runs three
+studies (``clamped``, ``slip``, ``lame``) and writes each one's data to
+``DIR/scenes_NAME.json`` as soon as it is done, and its plot ``DIR/scenes_NAME.png``:
 
 1. **clamped vs inner Lamé**: the paper's representative sample (w = 1, t = 6.67e-4,
    m = 25, one-wavelength sector) at the same Delta with both rims; the ring-averaged
    hoop strain against r - 1, the width of the compressed boundary layer next to the
    rim (where the mean hoop strain is below half its rim value) and the energies;
-2. **slip**: full annuli with a random imperfection and a sliding rim for two
+2. **slip**: full annuli with a mode-12 imperfection and a sliding rim for two
    thicknesses; the wavenumber and the localization (the share of the bending energy in
-   the most loaded 1/m of the circumference, m the number of wrinkles the sheet had
-   before it localized) against Delta;
+   the most loaded 1/12 of the circumference: 1/12 for twelve equal wrinkles, 1 for a
+   single fold) against Delta;
 3. **Lamé tension**: the wrinkled-zone extent L (``annulus.observe.wrinkled_zone``)
    against tau for several thicknesses, with the Lamé and the tension-field predictions
    (``model.lame``); the imposed wavenumber is the lowest-energy one at the largest tau
@@ -31,6 +32,7 @@ from annulus.observe.measurements import element_rings, measure
 from annulus.observe.wrinkled_zone import wrinkled_extent
 from annulus.scenes import InnerLame, Scene
 from annulus.scenes.lame import Lame
+from annulus.solve.continuation import PathFailure
 
 REPRESENTATIVE = dict(w=1.0, t=6.67e-4, imperfection="mode 25", sector=1)
 
@@ -87,26 +89,28 @@ def localization(setup, x: np.ndarray, m: int) -> float:
     return float(max(shares) / bending.sum())
 
 
-def slip_study(thicknesses: tuple[float, ...], delta: float, mesh: tuple[int, int]) -> dict:
-    """Sliding rims on full annuli (w = 1, random imperfection of 0.1 t)."""
+def slip_study(thicknesses: tuple[float, ...], delta: float, mesh: tuple[int, int],
+               mode: int = 12) -> dict:
+    """Sliding rims on full annuli (w = 1, a mode-``mode`` imperfection of 0.5 t)."""
     out = {}
     for t in thicknesses:
-        scene = Scene(w=1.0, t=t, rim="slip", imperfection="random", amplitude=0.1,
+        scene = Scene(w=1.0, t=t, rim="slip", imperfection=f"mode {mode}", amplitude=0.5,
                       delta_max=delta, n_r=mesh[0], n_theta=mesh[1])
         setup, rows, tic = InnerLame(scene), [], time.perf_counter()
-        m_before = []
 
-        def record(step, setup=setup, rows=rows, m_before=m_before):
+        def record(step, setup=setup, rows=rows):
             measured = measure(setup, step.x, step.load)
-            m = max(measured["m"], 2)
-            m_before.append(m)
             rows.append({"delta": step.load, "m": measured["m"], "snap": step.snap,
-                         "localization": localization(setup, step.x, max(m_before)),
+                         "localization": localization(setup, step.x, mode),
                          "bending": measured["energy"]["bending"],
                          "stretching": measured["energy"]["stretching"]})
 
-        setup.follow(on_step=record)
-        out[f"{t:g}"] = {"steps": rows, "wall_s": time.perf_counter() - tic}
+        try:
+            setup.follow(on_step=record)
+            reason = ""
+        except PathFailure as failure:  # the steps reached so far are the result
+            reason = str(failure)
+        out[f"{t:g}"] = {"steps": rows, "failure": reason, "wall_s": time.perf_counter() - tic}
     return out
 
 
@@ -132,67 +136,79 @@ def lame_study(thicknesses: tuple[float, ...], tau_max: float, modes: tuple[int,
     return out
 
 
-def _plots(results: dict, out: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+def _plot_clamped(data: dict, out: Path, plt) -> None:
     fig, ax = plt.subplots(figsize=(5, 3.5))
-    for rim, data in results["clamped"].items():
-        ax.plot(data["distance"], data["hoop_strain"], "o-", ms=3,
-                label=f"{rim} (layer {data['layer_width']:.3f})")
+    for rim, run in data["rims"].items():
+        ax.plot(run["distance"], run["hoop_strain"], "o-", ms=3,
+                label=f"{rim} (layer {run['layer_width']:.3f})")
     ax.set(xlabel="distance from the inner rim $r - 1$",
            ylabel=r"mean hoop strain $\epsilon_{\theta\theta}$",
-           title=f"rims at $\\Delta$ = {results['clamped_delta']:g}")
+           title=f"representative sample, $\\Delta$ = {data['delta']:g}")
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(out / "scenes_clamped.png", dpi=150)
 
+
+def _plot_slip(data: dict, out: Path, plt) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
-    for t, data in results["slip"].items():
-        d = [r["delta"] for r in data["steps"]]
-        axes[0].plot(d, [r["m"] for r in data["steps"]], ".-", label=f"t = {t}")
-        axes[1].plot(d, [r["localization"] for r in data["steps"]], ".-", label=f"t = {t}")
+    for t, run in data["runs"].items():
+        d = [r["delta"] for r in run["steps"]]
+        axes[0].plot(d, [r["m"] for r in run["steps"]], ".-", label=f"t = {t}")
+        axes[1].plot(d, [r["localization"] for r in run["steps"]], ".-", label=f"t = {t}")
     axes[0].set(xlabel=r"$\Delta$", ylabel="wavenumber m (sign changes)")
-    axes[1].set(xlabel=r"$\Delta$", ylabel="bending share of the most loaded 1/m")
+    axes[1].set(xlabel=r"$\Delta$", ylabel="bending share of the most loaded 1/12")
     axes[1].legend(fontsize=8)
     fig.suptitle("sliding rim")
     fig.tight_layout()
     fig.savefig(out / "scenes_slip.png", dpi=150)
 
+
+def _plot_lame(data: dict, out: Path, plt) -> None:
     fig, ax = plt.subplots(figsize=(5, 3.5))
-    tau = np.linspace(model.lame.threshold(1.0), results["lame_tau_max"], 100)
+    tau = np.linspace(model.lame.threshold(1.0), data["tau_max"], 100)
     ax.plot(tau, model.lame.extent_lame(tau, 1.0), "k--", label="Lamé (near threshold)")
     ax.plot(tau, model.lame.extent_tension_field(tau, 1.0), "k-", label="tension field")
-    for t, data in results["lame"].items():
-        ax.plot([r["tau"] for r in data["steps"]], [r["extent"] for r in data["steps"]], "o",
-                ms=3, label=f"t = {t} (m = {data['m']})")
+    for t, run in data["runs"].items():
+        ax.plot([r["tau"] for r in run["steps"]], [r["extent"] for r in run["steps"]], "o",
+                ms=3, label=f"t = {t} (m = {run['m']})")
     ax.set(xlabel=r"$\tau = T_{in}/T_{out}$", ylabel="wrinkled-zone outer radius L",
            title="Lamé problem, w = 1")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(out / "scenes_lame_extent.png", dpi=150)
+    fig.savefig(out / "scenes_lame.png", dpi=150)
+
+
+STUDIES = {
+    "clamped": lambda quick: {"delta": 0.05 if quick else 0.1,
+                              "rims": clamped_study(0.05 if quick else 0.1, 8 if quick else 12)},
+    "slip": lambda quick: {"runs": slip_study((2.67e-3,) if quick else (2.67e-3, 1.33e-3),
+                                              0.03 if quick else 0.1,
+                                              (4, 96) if quick else (8, 192))},
+    "lame": lambda quick: {"tau_max": 1.9,
+                           "runs": lame_study((1e-3,) if quick else (2e-3, 1e-3, 5e-4), 1.9,
+                                              (16,) if quick else (12, 16, 20, 24, 32),
+                                              8 if quick else 16, 8 if quick else 12)},
+}
+PLOTS = {"clamped": _plot_clamped, "slip": _plot_slip, "lame": _plot_lame}
 
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="coarse meshes, short paths")
-    parser.add_argument("--out", default="docs/img", help="folder for scenes.json and the plots")
+    parser.add_argument("--only", nargs="+", choices=sorted(STUDIES), default=sorted(STUDIES))
+    parser.add_argument("--out", default="docs/img", help="folder for the data and the plots")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    quick = args.quick
-    results = {"clamped_delta": 0.05 if quick else 0.1}
-    results["clamped"] = clamped_study(results["clamped_delta"], 8 if quick else 12)
-    results["slip"] = slip_study((2.67e-3,) if quick else (2.67e-3, 1.33e-3), 0.03 if quick
-                                 else 0.1, (4, 64) if quick else (8, 128))
-    results["lame_tau_max"] = 1.9
-    results["lame"] = lame_study((1e-3,) if quick else (2e-3, 1e-3, 5e-4), 1.9,
-                                 (16,) if quick else (12, 16, 20, 24, 32), 8 if quick else 16,
-                                 8 if quick else 12)
-    (out / "scenes.json").write_text(json.dumps(results, indent=1, default=float))
-    _plots(results, out)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    for name in args.only:
+        data = STUDIES[name](args.quick)
+        (out / f"scenes_{name}.json").write_text(json.dumps(data, indent=1, default=float))
+        PLOTS[name](data, out, plt)
 
 
 if __name__ == "__main__":
