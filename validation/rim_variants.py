@@ -125,14 +125,18 @@ def lame_study(thicknesses: tuple[float, ...], tau_max: float, modes: tuple[int,
                           imperfection=f"mode {m}", amplitude=0.1, sector=1, n_r=n_r,
                           n_theta=per_wavelength * m, first_step=0.05, max_step=0.05)
             setup, rows, tic = Lame(scene), [], time.perf_counter()
-            steps = setup.follow(on_step=lambda step, s=setup, rows=rows: rows.append(
-                {"tau": step.load, "extent": wrinkled_extent(s, step.x)}))
-            runs[m] = {"steps": rows, "energy": setup.copies * steps[-1].solve.energy,
+            try:
+                steps = setup.follow(on_step=lambda step, s=setup, rows=rows: rows.append(
+                    {"tau": step.load, "extent": wrinkled_extent(s, step.x)}))
+                energy, reason = setup.copies * steps[-1].solve.energy, ""
+            except PathFailure as failure:
+                energy, reason = float("nan"), str(failure)
+            runs[m] = {"steps": rows, "energy": energy, "failure": reason,
                        "wall_s": time.perf_counter() - tic}
-        best = min(runs, key=lambda m: runs[m]["energy"])
+        complete = [m for m in runs if not runs[m]["failure"]]
+        best = min(complete, key=lambda m: runs[m]["energy"]) if complete else None
         out[f"{t:g}"] = {"m": best, "bendability": 1.0 / Scene(t=t).material.B,
-                         "energies": {m: r["energy"] for m, r in runs.items()},
-                         "steps": runs[best]["steps"]}
+                         "runs": runs, "steps": runs[best]["steps"] if best else []}
     return out
 
 
