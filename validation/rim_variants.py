@@ -61,11 +61,11 @@ def layer_width(distance: np.ndarray, hoop: np.ndarray) -> float:
     return float(np.interp(half, [hoop[j - 1], hoop[j]], [distance[j - 1], distance[j]]))
 
 
-def clamped_study(delta: float, per_wavelength: int) -> dict:
-    """Both rims on the representative sample at ``delta``."""
+def clamped_study(delta: float, per_wavelength: int, grading: float) -> dict:
+    """Both rims on the representative sample at ``delta``, rows graded toward the rim."""
     out = {}
     for rim in ("inner-lame", "clamped"):
-        scene = Scene(**REPRESENTATIVE, rim=rim, delta_max=delta,
+        scene = Scene(**REPRESENTATIVE, rim=rim, delta_max=delta, grading=grading,
                       elements_per_wavelength=per_wavelength)
         setup, tic = InnerLame(scene), time.perf_counter()
         x = setup.follow()[-1].x
@@ -142,9 +142,10 @@ def lame_study(thicknesses: tuple[float, ...], tau_max: float, modes: tuple[int,
 
 def _plot_clamped(data: dict, out: Path, plt) -> None:
     fig, ax = plt.subplots(figsize=(5, 3.5))
-    for rim, run in data["rims"].items():
-        ax.plot(run["distance"], run["hoop_strain"], "o-", ms=3,
-                label=f"{rim} (layer {run['layer_width']:.3f})")
+    for mesh, rims in data["meshes"].items():
+        for rim, run in rims.items():
+            ax.plot(run["distance"], run["hoop_strain"], "o-", ms=3,
+                    label=f"{rim}, {mesh} (layer {run['layer_width']:.3f})")
     ax.set(xlabel="distance from the inner rim $r - 1$",
            ylabel=r"mean hoop strain $\epsilon_{\theta\theta}$",
            title=f"representative sample, $\\Delta$ = {data['delta']:g}")
@@ -183,8 +184,10 @@ def _plot_lame(data: dict, out: Path, plt) -> None:
 
 
 STUDIES = {
-    "clamped": lambda quick: {"delta": 0.05 if quick else 0.1,
-                              "rims": clamped_study(0.05 if quick else 0.1, 8 if quick else 12)},
+    "clamped": lambda quick: {
+        "delta": 0.05 if quick else 0.1,
+        "meshes": {f"{n}/wavelength, grading 0.6": clamped_study(0.05 if quick else 0.1, n, 0.6)
+                   for n in ((8,) if quick else (12, 24))}},
     "slip": lambda quick: {"runs": slip_study((2.67e-3,) if quick else (2.67e-3, 1.33e-3),
                                               0.03 if quick else 0.1,
                                               (4, 96) if quick else (8, 192))},
