@@ -105,6 +105,22 @@ def _validate_disc(args: argparse.Namespace) -> int:
         print(f"exact       {out.exact:.6f}   ({root})")
         print(f"rel_error   {out.rel_error:+.3e}")
         print(f"wall_s      {out.wall_s:.2f}")
+def _validate_lame_threshold(args: argparse.Namespace) -> int:
+    from validation.lame_threshold import run
+
+    if not (args.w > 0 and args.n_r >= 2 and args.n_theta >= 8):
+        raise UsageError(f"need --w > 0, --n-r >= 2 and --n-theta >= 8, got {args.w}, "
+                         f"{args.n_r}, {args.n_theta}")
+    out = run(args.w, args.n_r, args.n_theta)
+    record = {"w": out.w, "tau_c": out.tau_c, "tau_c_exact": out.tau_c_exact,
+              "rel_error": out.rel_error, "hoop_stress_error": out.stress_error,
+              "wall_s": out.wall_s}
+    if args.json:
+        print(json.dumps(record))
+    else:
+        print(f"tau_c        {out.tau_c:.9f}   (FE membrane solution)")
+        print(f"tau_c_exact  {out.tau_c_exact:.9f}   (2 R^2 / (1 + R^2), R = 1 + w)")
+        print(f"rel_error    {out.rel_error:+.3e}")
     return 0
 
 
@@ -207,7 +223,7 @@ _RUN_FLAGS = {
     "E": (float, "Young's modulus (Pa)"),
     "nu": (float, "Poisson ratio"),
     "delta_max": (float, "final contraction Delta of the inner rim (inner radii)"),
-    "imperfection": (str, "'mode M', 'random' or 'none'"),
+    "imperfection": (str, "'mode M', 'eigen M', 'eigen', 'random' or 'none'"),
     "amplitude": (float, "imperfection amplitude (units of t)"),
     "seed": (int, "seed of the random imperfection (>= 0)"),
     "n_r": (int, "element rows across the width"),
@@ -215,6 +231,7 @@ _RUN_FLAGS = {
     "grading": (float, "radial grading toward the inner rim, in [0, 1)"),
     "sector": (int, "simulate this many wavelengths of a 'mode M' scene (cyclic symmetry)"),
     "elements_per_wavelength": (int, "set n_theta = N M, n_r = N w from the mode M"),
+    "rim": (str, "inner-rim condition: 'inner-lame', 'clamped' or 'slip'"),
 }
 
 
@@ -389,6 +406,13 @@ def build_parser() -> argparse.ArgumentParser:
     cylinder.add_argument("--order", type=int, choices=(1, 2, 3), default=3, help="membrane order")
     cylinder.add_argument("--json", action="store_true", help="print one JSON object")
     cylinder.set_defaults(handler=_validate_cylinder)
+    threshold = cases.add_parser("lame-threshold",
+                                 help="tension ratio at which the flat Lame annulus compresses")
+    threshold.add_argument("--w", type=_finite, default=1.0, help="annulus width (default 1)")
+    threshold.add_argument("--n-r", type=int, default=8, help="element rows (default 8)")
+    threshold.add_argument("--n-theta", type=int, default=96, help="element columns (default 96)")
+    threshold.add_argument("--json", action="store_true", help="print one JSON object")
+    threshold.set_defaults(handler=_validate_lame_threshold)
 
     disc = cases.add_parser("disc-buckling",
                             help="disc under uniform radial compression: N_cr a^2 / D")

@@ -16,6 +16,10 @@ from pathlib import Path
 from ..engine.material import Material
 from ..engine.space import MEMBRANE_ELEMENTS
 
+#: The problems a scene can pose (:mod:`annulus.scenes.inner_lame`, :mod:`annulus.scenes.lame`).
+PROBLEMS = ("inner-lame", "lame")
+#: The inner-rim conditions (:mod:`annulus.scenes.inner_lame` implements them).
+RIMS = ("inner-lame", "clamped", "slip")
 #: Fewest elements per wavelength 2 pi / m along the inner rim a scene accepts.
 MIN_ELEMENTS_PER_WAVELENGTH = 6
 #: Elements per wavelength (and per unit width) at which the outer-region energy of the
@@ -80,6 +84,16 @@ class Scene:
         ``n_r``/``n_theta``: ``n_theta = N M`` and ``n_r = max(2, round(N w))``.
         :data:`ONE_PERCENT_RESOLUTION` reaches 1 % on the outer-region energy of the
         representative sample (docs/performance.md).
+    problem : str
+        ``"inner-lame"`` (the paper's: the inner rim drawn in by Delta) or ``"lame"`` (the
+        classical Lamé problem: tensions at both rims, :mod:`annulus.scenes.lame`).
+    tension_in, tension_out : float
+        Rim tensions (N/m) of the ``"lame"`` problem; the path steps the ratio
+        ``tau = T_in / T_out`` from 0 to ``tension_in / tension_out`` at fixed ``tension_out``
+        (``first_step`` and ``max_step`` are then increments of ``tau``).
+    rim : str
+        Inner-rim condition: ``"inner-lame"`` (the paper's), ``"clamped"`` or ``"slip"``
+        (:mod:`annulus.scenes.inner_lame`).
     sector : int, optional
         Simulate ``sector`` wavelengths of a ``mode M`` scene with cyclic symmetry
         (``M`` must be a multiple of it, and ``n_theta`` of ``M / sector``); energies
@@ -104,6 +118,10 @@ class Scene:
     first_step: float = 1e-4
     max_step: float = 0.02
     elements_per_wavelength: int | None = None
+    problem: str = "inner-lame"
+    tension_in: float = 0.0
+    tension_out: float = 0.0
+    rim: str = "inner-lame"
     sector: int | None = None
 
     def __post_init__(self) -> None:
@@ -130,6 +148,27 @@ class Scene:
         lo, hi = self.mode_band
         if not 2 <= lo <= hi:
             raise ValueError(f"mode_band must satisfy 2 <= m_lo <= m_hi, got {self.mode_band}")
+        if self.problem not in PROBLEMS:
+            raise ValueError(f"problem must be one of {list(PROBLEMS)}, got {self.problem!r}")
+        if self.problem == "lame":
+            if not (self.tension_out > 0 and self.tension_in > 0):
+                raise ValueError("problem = 'lame' needs tension_in > 0 and tension_out > 0 "
+                                 f"(N/m), got {self.tension_in} and {self.tension_out}")
+            if self.tension_in / self.tension_out >= 1.0 + self.w:
+                raise ValueError(
+                    f"tension_in / tension_out = {self.tension_in / self.tension_out:g} must be "
+                    f"< 1 + w = {1.0 + self.w:g}: beyond it a bendable sheet under dead rim "
+                    "loads has no equilibrium (docs/scenes.md)")
+            if self.rim != "inner-lame":
+                raise ValueError("rim conditions belong to the inner-lame problem; the lame "
+                                 f"problem's rims carry tensions (got rim = {self.rim!r})")
+        elif self.tension_in or self.tension_out:
+            raise ValueError("tension_in and tension_out need problem = 'lame'")
+        if self.rim not in RIMS:
+            raise ValueError(f"rim must be one of {list(RIMS)}, got {self.rim!r}")
+        if self.rim == "slip" and self.sector is not None:
+            raise ValueError("rim = 'slip' needs the full annulus: a sliding rim collapses "
+                             "into a fold, which no cyclic sector can hold; drop sector")
         mode = self.imposed_mode
         if self.elements_per_wavelength is not None:
             if mode is None or self.elements_per_wavelength < MIN_ELEMENTS_PER_WAVELENGTH:
@@ -234,6 +273,9 @@ def load_scene(
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
             raise ValueError(f"scene file {path} is not valid TOML: {err}") from None
     given.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    if given.get("problem") == "lame" and "delta_max" in given:
+        raise ValueError("delta_max belongs to the inner-lame problem; the lame problem is "
+                         "loaded by tension_in and tension_out")
     table.update(given)
     known = {f.name for f in fields(Scene)}
     unknown = sorted(set(table) - known)
