@@ -10,11 +10,14 @@ from annulus.engine import linalg
 
 BACKENDS = [
     pytest.param("superlu"),
-    pytest.param(
-        "cholmod",
-        marks=pytest.mark.skipif(
-            "cholmod" not in linalg.available_backends(), reason="scikit-sparse not installed"
-        ),
+    *(
+        pytest.param(
+            name,
+            marks=pytest.mark.skipif(
+                name not in linalg.available_backends(), reason=f"{name} not installed"
+            ),
+        )
+        for name in ("cholmod", "pardiso")
     ),
 ]
 

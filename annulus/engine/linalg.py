@@ -1,9 +1,9 @@
-"""Sparse symmetric factorization with inertia: CHOLMOD when installed, else SuperLU.
+"""Sparse symmetric factorization with inertia: CHOLMOD or PARDISO when installed, else SuperLU.
 
 One factorization of the FvK tangent gives the Newton step and, through its
 inertia, certifies (or refutes) that a converged state is a local minimum: by
 Sylvester's law of inertia the number of negative pivots of ``P^T A P = L D L^T``
-equals the number of negative eigenvalues of ``A``.  Two backends provide it:
+equals the number of negative eigenvalues of ``A``.  Three backends provide it:
 
 ``"cholmod"``
     CHOLMOD through the optional package scikit-sparse.  A supernodal Cholesky
@@ -11,24 +11,31 @@ equals the number of negative eigenvalues of ``A``.  Two backends provide it:
     definite (zero negative pivots), which is the common case in Newton
     iterations near a minimum.  When it fails, a simplicial ``L D L^T`` in the
     same fill-reducing ordering counts the negative entries of ``D``.
+``"pardiso"``
+    Intel MKL PARDISO through the optional package pypardiso (pip wheels, no
+    system packages), matrix type -2 (real symmetric indefinite): a supernodal
+    ``L D L^T`` with Bunch–Kaufman pivoting in a METIS nested-dissection ordering,
+    which reports the inertia itself (``iparm(22)``, ``iparm(23)``).  An indefinite
+    ``A`` is refactorized by SuperLU, whose explicit factors callers may need.
 ``"superlu"``
     scipy's SuperLU in symmetric mode (minimum degree on ``A + A^T``, diagonal
     pivots only), so that ``U = D L^T`` and the signs of ``diag(U)`` are those
     of ``D``.  Needs nothing beyond scipy.
 
-The default is ``"cholmod"`` when scikit-sparse is importable (it factorizes
-the annulus tangents faster, see ``docs/linear_solvers.md``), else
-``"superlu"``; the environment variable ``ANNULUS_LINEAR_SOLVER``, read at
-import, overrides it.
+The default is the first importable of ``"cholmod"``, ``"pardiso"`` and
+``"superlu"`` (``docs/linear_solvers.md`` has the measurements); the environment
+variable ``ANNULUS_LINEAR_SOLVER``, read at import, overrides it.
 
-Neither backend pivots for stability, so the factorization of an indefinite
+SuperLU and CHOLMOD do not pivot for stability, so the factorization of an indefinite
 matrix can be inaccurate when a pivot is tiny; callers rely on it for
 indefinite matrices mainly to count negative pivots.
 """
 
 from __future__ import annotations
 
+import copy
 import os
+import weakref
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -40,14 +47,22 @@ try:
     from sksparse.cholmod import CholmodNotPositiveDefiniteError, analyze
 except ImportError:  # scikit-sparse is an optional dependency
     analyze = None
+try:
+    from pypardiso import PyPardisoSolver
+except ImportError:  # pypardiso is an optional dependency
+    PyPardisoSolver = None
 
-BACKENDS = ("cholmod", "superlu")
+BACKENDS = ("cholmod", "pardiso", "superlu")
 ENVIRONMENT_VARIABLE = "ANNULUS_LINEAR_SOLVER"
+_INSTALLED = {"cholmod": analyze is not None, "pardiso": PyPardisoSolver is not None,
+              "superlu": True}
+_EXTRAS = {"cholmod": "'annulus[cholmod]', with the system package libsuitesparse-dev",
+           "pardiso": "'annulus[pardiso]'"}
 
 
 def available_backends() -> tuple[str, ...]:
-    """Names of the backends usable in this environment, fastest first."""
-    return tuple(name for name in BACKENDS if name != "cholmod" or analyze is not None)
+    """Names of the backends usable in this environment, in order of preference."""
+    return tuple(name for name in BACKENDS if _INSTALLED[name])
 
 
 def _default_backend() -> str:
@@ -58,8 +73,8 @@ def _default_backend() -> str:
         raise ValueError(f"{ENVIRONMENT_VARIABLE}={requested!r}: expected one of {BACKENDS}")
     if requested not in available_backends():
         raise ImportError(
-            f"{ENVIRONMENT_VARIABLE}={requested!r} needs scikit-sparse (pip install "
-            "'annulus[cholmod]', with the system package libsuitesparse-dev)"
+            f"{ENVIRONMENT_VARIABLE}={requested!r} is not installed (pip install "
+            f"{_EXTRAS[requested]})"
         )
     return requested
 
@@ -119,7 +134,7 @@ def factorize(
     ----------
     A : sparse matrix
         Symmetric matrix; only its values up to round-off asymmetry matter.
-    backend : {"cholmod", "superlu"}, optional
+    backend : {"cholmod", "pardiso", "superlu"}, optional
         Backend to use; defaults to :data:`DEFAULT_BACKEND`.
     inertia : bool, optional
         With False, only a positive definite ``A`` is factorized and anything else
@@ -135,8 +150,11 @@ def factorize(
     backend = DEFAULT_BACKEND if backend is None else backend
     if backend not in available_backends():
         raise ValueError(f"backend {backend!r} is not available; have {available_backends()}")
-    A = sp.csc_matrix(A)
-    factor = _factorize_cholmod(A, inertia) if backend == "cholmod" else _factorize_superlu(A)
+    if backend == "pardiso":
+        factor = _factorize_pardiso(A)
+    else:
+        A = A if A.format == "csc" else sp.csc_matrix(A)
+        factor = _factorize_cholmod(A, inertia) if backend == "cholmod" else _factorize_superlu(A)
     if not inertia and factor is not None and factor.negative_pivots:
         return None
     return factor
@@ -187,3 +205,82 @@ def _factorize_cholmod_ldl(A: sp.csc_matrix, p: np.ndarray) -> Factorization | N
         return x
 
     return Factorization(int(np.count_nonzero(d < 0.0)), "cholmod", solve)
+
+
+#: Upper-triangle gathers of the last few patterns factorized by PARDISO.
+_UPPER: list[tuple[sp.spmatrix, sp.csr_matrix, np.ndarray]] = []
+
+
+def _upper_triangle(A: sp.spmatrix) -> sp.csr_matrix:
+    """``triu(A)`` in CSR form, by a gather cached for ``A``'s pattern."""
+    for i, (pattern, upper, source) in enumerate(_UPPER):
+        if (pattern.format == A.format and pattern.shape == A.shape and pattern.nnz == A.nnz
+                and (pattern.indices is A.indices
+                     or (np.array_equal(pattern.indptr, A.indptr)
+                         and np.array_equal(pattern.indices, A.indices)))):
+            _UPPER.insert(0, _UPPER.pop(i))
+            return sp.csr_matrix((A.data[source], upper.indices, upper.indptr), shape=A.shape)
+    position = A.copy()
+    position.data = np.arange(A.nnz, dtype=float)
+    upper = sp.triu(position, format="csr")
+    upper.sort_indices()
+    source = upper.data.astype(np.int64)
+    pattern = A.copy() if A.indices.flags.writeable else A
+    _UPPER.insert(0, (pattern, upper, source))
+    del _UPPER[2:]
+    return sp.csr_matrix((A.data[source], upper.indices, upper.indptr), shape=A.shape)
+
+
+_PARDISO_TEMPLATE: list = []
+
+
+def _pardiso_solver():
+    """A fresh PARDISO handle; the MKL library is located once (pypardiso searches for it
+    on every construction, about 0.4 s)."""
+    if not _PARDISO_TEMPLATE:
+        # Hashing (rather than copying) A is how pypardiso recognizes a factorized matrix.
+        template = PyPardisoSolver(mtype=-2, size_limit_storage=0)
+        # MKL's threaded factorization is not bitwise reproducible, and a resumed run must
+        # repeat the uninterrupted one exactly: one thread (numpy's BLAS is not MKL's).
+        template.libmkl.MKL_Set_Num_Threads(1)
+        _PARDISO_TEMPLATE.append(template)
+    solver = copy.copy(_PARDISO_TEMPLATE[0])
+    solver.pt = np.zeros_like(solver.pt)  # the handle of this factorization
+    solver.iparm = np.zeros_like(solver.iparm)
+    return solver
+
+
+def _factorize_pardiso(A: sp.spmatrix) -> Factorization | None:
+    A = A if A.format in ("csr", "csc") else sp.csr_matrix(A)
+    if not A.has_canonical_format:
+        A = A.copy()
+        A.sum_duplicates()
+    upper = _upper_triangle(A)
+    solver = _pardiso_solver()
+    if not np.all(np.diff(upper.indptr)):
+        return None  # an empty row of the upper triangle: a zero row and column of A
+    try:
+        solver.factorize(upper)
+    except Exception:  # pypardiso raises PyPardisoError (a plain Exception) on zero pivots
+        solver.free_memory(everything=True)
+        return None
+    perturbed = int(solver.get_iparm(14))
+    negative = int(solver.get_iparm(23))
+    positive = int(solver.get_iparm(22))
+    if perturbed or positive + negative != A.shape[0]:
+        # PARDISO replaces pivots below 1e-8 ||A|| by that size: A is numerically singular.
+        solver.free_memory(everything=True)
+        return None
+    if negative:
+        solver.free_memory(everything=True)
+        superlu = _factorize_superlu(sp.csc_matrix(A))
+        return superlu
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        x = solver.solve(upper, np.asarray(b, dtype=float))
+        return x.reshape(np.shape(b))
+
+    factorization = Factorization(0, "pardiso", solve)
+    # pypardiso never frees MKL's factor by itself.
+    weakref.finalize(factorization, solver.free_memory, True)
+    return factorization
