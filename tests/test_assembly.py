@@ -124,3 +124,48 @@ def test_cached_pattern_cannot_be_edited_in_place(rng):
     K = kernel.tangent(f.grad_w, f.N)
     with pytest.raises(ValueError):
         K.indices[0] = 0
+
+
+def sector_constraint(rng, space: FvKSpace):
+    """Fixed DOFs, rotation-like ties with two masters and a zero mean: every kind of row of T."""
+    from annulus.engine.constraints import Constraints
+
+    n_u = space.n_u
+    c = Constraints(space.size).fix([0, 1, 2], rng.standard_normal(3))
+    c.tie(5, [6, 7], [np.cos(0.3), -np.sin(0.3)])
+    c.tie(n_u + 4, [n_u + 9], [-1.0])
+    c.zero_mean(np.arange(n_u + 10, n_u + 20))
+    return c.build()
+
+
+def test_reduced_tangent_equals_the_triple_product(rng):
+    """``reduce_matrix`` (a cached map of K's values) against scipy's ``T^T K T``."""
+    space, problem = random_problem(rng, 3)
+    kernel = TangentKernel(space, MATERIAL, problem.K_membrane, problem.K_bending)
+    constraint = sector_constraint(rng, space)
+    T = constraint.T
+    for _ in range(2):
+        f = problem.fields(random_state(rng, space))
+        K = kernel.tangent(f.grad_w, f.N)
+        A = constraint.reduce_matrix(K)
+        gold = (T.T @ K @ T).toarray()
+        assert A.format == "csc" and A.has_canonical_format
+        assert relative_error(A.toarray(), gold) < 1e-14
+    # A later load step has a new AffineConstraint with the same T: the map is reused.
+    again = type(constraint)(T.copy(), constraint.g + 1.0).reduce_matrix(K)
+    assert np.shares_memory(again.indices, A.indices) and np.shares_memory(again.indptr, A.indptr)
+
+
+def test_reduction_of_other_patterns(rng):
+    """A K on another pattern (the forms' tangent, a non-canonical COO) gets its own map."""
+    space, problem = random_problem(rng, 2)
+    constraint = sector_constraint(rng, space)
+    T = constraint.T
+    K = problem.tangent(random_state(rng, space))
+    gold = (T.T @ K @ T).toarray()
+    assert relative_error(constraint.reduce_matrix(K).toarray(), gold) < 1e-14
+    coo = K.tocoo()
+    doubled = sp.coo_matrix((np.concatenate([coo.data, coo.data]) / 2,
+                             (np.concatenate([coo.row, coo.row]),
+                              np.concatenate([coo.col, coo.col]))), shape=K.shape)
+    assert relative_error(constraint.reduce_matrix(doubled).toarray(), gold) < 1e-14
