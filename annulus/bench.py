@@ -379,9 +379,11 @@ def _thin_plot(thin: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
-#: Address-space cap of a speed case (bytes): a case that would exceed it fails with
-#: MemoryError, reported, instead of drawing the machine into the out-of-memory killer.
-SPEED_ADDRESS_SPACE = 10 * 2**30
+#: Resident-memory cap of a speed case (MB), the target of issue 13: a case that exceeds
+#: it stops with MemoryError, reported, instead of drawing the machine into the
+#: out-of-memory killer.  (An address-space limit would not do: SuperLU reserves far
+#: more virtual memory than it touches.)
+SPEED_RESIDENT_MB = 8192.0
 
 
 def _rss_mb() -> float:
@@ -392,7 +394,39 @@ def _rss_mb() -> float:
     return float("nan")
 
 
+def _capped(function, limit_mb: float = SPEED_RESIDENT_MB, **kwargs) -> dict:
+    """``function(**kwargs)``, stopped with MemoryError once the resident memory exceeds
+    ``limit_mb`` (checked every 0.2 s; it takes effect when the running C call returns)."""
+    import _thread
+    import threading
+
+    done, exceeded = threading.Event(), []
+
+    def watch() -> None:
+        while not done.wait(0.2):
+            if _rss_mb() > limit_mb:
+                exceeded.append(_rss_mb())
+                _thread.interrupt_main()
+                return
+
+    threading.Thread(target=watch, daemon=True).start()
+    try:
+        return function(**kwargs)
+    except KeyboardInterrupt:
+        if not exceeded:
+            raise
+        raise MemoryError(f"resident memory {exceeded[0]:.0f} MB above the cap of "
+                          f"{limit_mb:.0f} MB") from None
+    finally:
+        done.set()
+
+
 def newton_phases_case(n_r: int, n_theta: int, delta: float = 1e-4, repeats: int = 3) -> dict:
+    """:func:`newton_phases` under the resident-memory cap."""
+    return _capped(newton_phases, n_r=n_r, n_theta=n_theta, delta=delta, repeats=repeats)
+
+
+def newton_phases(n_r: int, n_theta: int, delta: float, repeats: int) -> dict:
     """Cost of the pieces of one Newton iteration on the full representative annulus.
 
     At the tangent-predicted state of the first load step (``delta``), each piece the
@@ -405,7 +439,6 @@ def newton_phases_case(n_r: int, n_theta: int, delta: float = 1e-4, repeats: int
     from .scenes import InnerLame, Scene
     from .solve.continuation import tangent_predictor
 
-    resource.setrlimit(resource.RLIMIT_AS, (SPEED_ADDRESS_SPACE, SPEED_ADDRESS_SPACE))
     tic = time.perf_counter()
     setup = InnerLame(Scene(n_r=n_r, n_theta=n_theta, **REPRESENTATIVE))
     problem = setup.problem
@@ -444,9 +477,8 @@ def newton_phases_case(n_r: int, n_theta: int, delta: float = 1e-4, repeats: int
 
 
 def speed_case(**kwargs) -> dict:
-    """:func:`scene_case` under the address-space cap, with the machine load at the end."""
-    resource.setrlimit(resource.RLIMIT_AS, (SPEED_ADDRESS_SPACE, SPEED_ADDRESS_SPACE))
-    out = scene_case(**kwargs)
+    """:func:`scene_case` under the resident-memory cap, with the machine load at the end."""
+    out = _capped(scene_case, **kwargs)
     out["load"] = os.getloadavg()
     return out
 

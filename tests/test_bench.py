@@ -1,5 +1,7 @@
 """The bench and stress machinery on tiny cases (timings are reported, never asserted)."""
 
+import time
+
 import pytest
 
 from annulus import bench
@@ -33,3 +35,23 @@ def test_stress_case_checks_and_report():
     assert "| tiny |" in text and "Failures: 0." in text
     broken = {**row, "checks": {**row["checks"], "finite": False}}
     assert "Failures: 1." in bench.stress_markdown([broken], [])
+
+
+def test_speed_cap_stops_a_case_with_memory_error():
+    def busy():
+        deadline = time.perf_counter() + 5.0
+        while time.perf_counter() < deadline:  # Python bytecode, so the interrupt lands
+            pass
+        return {}
+
+    with pytest.raises(MemoryError, match="above the cap of 1 MB"):
+        bench._capped(busy, limit_mb=1.0)
+
+
+def test_newton_phases_report_every_piece():
+    out = bench.isolated(bench.newton_phases_case, n_r=2, n_theta=150, repeats=1)
+    assert set(out["phases"]) == {"linearize", "reduce", "factorize", "solve", "relax", "energy"}
+    assert all(v["cpu_s"] >= 0 and v["rss_mb"] > 0 for v in out["phases"].values())
+    assert out["negative_pivots"] == 0 and out["reduced"] < out["dofs"]
+    text = "\n".join(bench.speed_markdown({"phases": out}))
+    assert "| factorize |" in text
