@@ -238,8 +238,9 @@ def _pardiso_solver():
     """A fresh PARDISO handle; the MKL library is located once (pypardiso searches for it
     on every construction, about 0.4 s)."""
     if not _PARDISO_TEMPLATE:
-        # Hashing (rather than copying) A is how pypardiso recognizes a factorized matrix.
-        template = PyPardisoSolver(mtype=-2, size_limit_storage=0)
+        # pypardiso compares each solve's matrix with a stored copy of the factorized one
+        # (its default below 5e7 nonzeros): 30 ms per solve here, against 0.3 s for hashing.
+        template = PyPardisoSolver(mtype=-2)
         # MKL's threaded factorization is not bitwise reproducible, and a resumed run must
         # repeat the uninterrupted one exactly: one thread (numpy's BLAS is not MKL's).
         template.libmkl.MKL_Set_Num_Threads(1)
