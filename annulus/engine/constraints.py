@@ -63,7 +63,8 @@ class Reduction:
         self.indices = rows.astype(np.int32)
         contributions = np.bincount(position, minlength=keys.size)
         simple = (contributions[position] == 1) & (coefficient == 1.0)
-        self._simple, self._source = position[simple], entry[simple]
+        index = np.int32 if max(keys.size, K.nnz) < 2**31 else np.int64
+        self._simple, self._source = position[simple].astype(index), entry[simple].astype(index)
         general = ~simple
         self._map = sp.csr_matrix(
             (coefficient[general], (position[general], entry[general])), shape=(keys.size, K.nnz)
