@@ -49,6 +49,7 @@ except ImportError:  # scikit-sparse is an optional dependency
     analyze = None
 try:
     from pypardiso import PyPardisoSolver
+    from pypardiso.pardiso_wrapper import PyPardisoError
 except ImportError:  # pypardiso is an optional dependency
     PyPardisoSolver = None
 
@@ -257,12 +258,12 @@ def _factorize_pardiso(A: sp.spmatrix) -> Factorization | None:
         A = A.copy()
         A.sum_duplicates()
     upper = _upper_triangle(A)
-    solver = _pardiso_solver()
     if not np.all(np.diff(upper.indptr)):
         return None  # an empty row of the upper triangle: a zero row and column of A
+    solver = _pardiso_solver()
     try:
         solver.factorize(upper)
-    except Exception:  # pypardiso raises PyPardisoError (a plain Exception) on zero pivots
+    except PyPardisoError:  # e.g. a zero pivot
         solver.free_memory(everything=True)
         return None
     perturbed = int(solver.get_iparm(14))
@@ -274,8 +275,7 @@ def _factorize_pardiso(A: sp.spmatrix) -> Factorization | None:
         return None
     if negative:
         solver.free_memory(everything=True)
-        superlu = _factorize_superlu(sp.csc_matrix(A))
-        return superlu
+        return _factorize_superlu(sp.csc_matrix(A))
 
     def solve(b: np.ndarray) -> np.ndarray:
         x = solver.solve(upper, np.asarray(b, dtype=float))
