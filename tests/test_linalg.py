@@ -123,3 +123,11 @@ def test_environment_overrides_default(monkeypatch: pytest.MonkeyPatch) -> None:
 def test_unknown_backend_is_rejected() -> None:
     with pytest.raises(ValueError, match="not available"):
         linalg.factorize(sp.identity(2, format="csc"), backend="umfpack")
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_without_inertia_an_indefinite_matrix_gives_none(backend: str) -> None:
+    A = laplacian_2d(20) - 0.5 * sp.identity(400, format="csc")  # lambda_min ~ 0.045
+    assert linalg.factorize(A, backend=backend).negative_pivots > 0
+    assert linalg.factorize(A, backend=backend, inertia=False) is None
+    assert linalg.factorize(laplacian_2d(20), backend=backend, inertia=False) is not None

@@ -152,7 +152,7 @@ def factorize(
     if backend not in available_backends():
         raise ValueError(f"backend {backend!r} is not available; have {available_backends()}")
     if backend == "pardiso":
-        factor = _factorize_pardiso(A)
+        factor = _factorize_pardiso(A, inertia)
     else:
         A = A if A.format == "csc" else sp.csc_matrix(A)
         factor = _factorize_cholmod(A, inertia) if backend == "cholmod" else _factorize_superlu(A)
@@ -252,7 +252,7 @@ def _pardiso_solver():
     return solver
 
 
-def _factorize_pardiso(A: sp.spmatrix) -> Factorization | None:
+def _factorize_pardiso(A: sp.spmatrix, inertia: bool) -> Factorization | None:
     A = A if A.format in ("csr", "csc") else sp.csr_matrix(A)
     if not A.has_canonical_format:
         A = A.copy()
@@ -275,7 +275,8 @@ def _factorize_pardiso(A: sp.spmatrix) -> Factorization | None:
         return None
     if negative:
         solver.free_memory(everything=True)
-        return _factorize_superlu(sp.csc_matrix(A))
+        # A caller that only asks "positive definite?" needs no factors of an indefinite A.
+        return _factorize_superlu(sp.csc_matrix(A)) if inertia else None
 
     def solve(b: np.ndarray) -> np.ndarray:
         x = solver.solve(upper, np.asarray(b, dtype=float))
