@@ -398,6 +398,7 @@ def _capped(function, limit_mb: float = SPEED_RESIDENT_MB, **kwargs) -> dict:
     """``function(**kwargs)``, stopped with MemoryError once the resident memory exceeds
     ``limit_mb`` (checked every 0.2 s; it takes effect when the running C call returns)."""
     import _thread
+    import signal
     import threading
 
     done, exceeded = threading.Event(), []
@@ -409,6 +410,8 @@ def _capped(function, limit_mb: float = SPEED_RESIDENT_MB, **kwargs) -> dict:
                 _thread.interrupt_main()
                 return
 
+    # interrupt_main raises KeyboardInterrupt only through Python's own SIGINT handler.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     threading.Thread(target=watch, daemon=True).start()
     try:
         return function(**kwargs)
@@ -419,6 +422,7 @@ def _capped(function, limit_mb: float = SPEED_RESIDENT_MB, **kwargs) -> dict:
                           f"{limit_mb:.0f} MB") from None
     finally:
         done.set()
+        signal.signal(signal.SIGINT, previous)
 
 
 def newton_phases_case(n_r: int, n_theta: int, delta: float = 1e-4, repeats: int = 3) -> dict:
