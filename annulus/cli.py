@@ -82,6 +82,9 @@ _RUN_FLAGS = {
     "w": float, "t": float, "E": float, "nu": float, "delta_max": float,
     "imperfection": str, "amplitude": float, "seed": int, "n_r": int, "n_theta": int,
     "grading": float, "sector": int, "elements_per_wavelength": int,
+    # the dynamic protocol (docs/dynamics.md)
+    "protocol": str, "density": float, "ramp_time": float, "damping": float, "scheme": str,
+    "dynamic_until": float,
 }
 
 

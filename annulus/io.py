@@ -93,3 +93,8 @@ def write_vtu(path: Path, points: np.ndarray, triangles: np.ndarray, **data) -> 
     tmp = Path(path).with_name(f".{Path(path).name}.tmp.vtu")
     mesh.write(tmp)
     os.replace(tmp, path)
+
+
+def write_text(path: Path, text: str) -> None:
+    """Write ``text`` (UTF-8) atomically, e.g. a ParaView ``.pvd`` index."""
+    _atomic_write(Path(path), lambda handle: handle.write(text.encode()))

@@ -114,3 +114,47 @@ def slope_curves(steps: list[dict], width: float, path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def wavenumber_history(steps: list[dict], path: Path) -> None:
+    """Wavenumber against time of a dynamic run: sign changes and Fourier mode of ``w - w0``."""
+    plt = _pyplot()
+    time = _series(steps, "time")
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    ax.plot(time, _series(steps, "m"), ".-", ms=3, label="m, sign changes of w (outer rim)")
+    ax.plot(time, _series(steps, "m_fourier_dw"), "s-", ms=2,
+            label="m, Fourier mode of w - w0 (outer rim)")
+    twin = ax.twinx()
+    twin.plot(time, _series(steps, "delta"), "k:", lw=1)
+    twin.set_ylabel("Delta (dotted)")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("wavenumber m")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def dynamic_energies(steps: list[dict], path: Path) -> None:
+    """Elastic and kinetic energy, rim work and dissipation against time (log scale)."""
+    plt = _pyplot()
+    time = _series(steps, "time")
+    fig, (ax, ratio) = plt.subplots(2, 1, figsize=(6, 6), sharex=True,
+                                     gridspec_kw={"height_ratios": [2, 1]})
+    for key, label in (("energy_elastic", "elastic E"), ("energy_kinetic", "kinetic K"),
+                       ("rim_work", "rim work W"), ("dissipated", "damping D"),
+                       ("numerical_dissipation", "numerical W - E - K - D")):
+        ax.semilogy(time, np.abs(_series(steps, key)), label=label)
+    ax.set_ylabel("energy (J)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ratio.semilogy(time, _series(steps, "kinetic_ratio"), "C1")
+    ratio.axhline(0.05, color="k", ls="--", lw=1, label="paper's 5 % criterion")
+    ratio.set_xlabel("time (s)")
+    ratio.set_ylabel("K / E")
+    ratio.grid(alpha=0.3)
+    ratio.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

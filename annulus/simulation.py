@@ -16,9 +16,24 @@ from pathlib import Path
 import numpy as np
 
 from . import io, plots
+from .engine.inertia import mass_matrix
+from .observe import observables as obs
 from .observe.measurements import deformed_points, measure, nodal_fields
 from .scenes import InnerLame, Scene
 from .solve.continuation import PathFailure, PathState, Step
+from .solve.dynamics import (
+    SCHEMES,
+    DynamicsFailure,
+    DynamicState,
+    DynamicStep,
+    IncrementalPotential,
+    TimeStepOptions,
+    initial_state,
+    integrate,
+    smooth_step,
+    smooth_step_inverse,
+)
+from .solve.minimizer import NewtonOptions, minimize
 
 
 def _step_record(step: Step, measured: dict) -> dict:
@@ -84,7 +99,7 @@ def _save_checkpoint(folder: Path, record: dict, path: PathState) -> None:
     io.write_json(folder / "result.json", record)
 
 
-def load_checkpoint(folder: Path) -> tuple[dict, PathState]:
+def load_checkpoint(folder: Path) -> tuple[dict, PathState | DynamicState]:
     """The record and path state of an interrupted run.
 
     Raises
@@ -95,9 +110,12 @@ def load_checkpoint(folder: Path) -> tuple[dict, PathState]:
     try:
         with np.load(Path(folder) / "state.npz") as data:
             record = json.loads(str(data["record"]))
-            path = PathState(list(data["states"]), [float(v) for v in data["loads"]],
-                             float(data["increment"]),
-                             data["factor_state"] if "factor_state" in data else None)
+            if "time" in data:  # a dynamic run, before any hybrid hand-off (run_dynamic)
+                path = DynamicState.from_arrays(data)
+            else:
+                path = PathState(list(data["states"]), [float(v) for v in data["loads"]],
+                                 float(data["increment"]),
+                                 data["factor_state"] if "factor_state" in data else None)
     except (OSError, KeyError, ValueError) as err:
         raise ValueError(f"{folder} holds no readable checkpoint (state.npz): {err}") from None
     try:
@@ -135,6 +153,8 @@ def run_scene(
         The final ``result.json`` record; its ``status`` is ``complete`` or ``failed``.
         On Ctrl-C the record is saved as ``interrupted`` and KeyboardInterrupt re-raised.
     """
+    if scene.protocol == "dynamic":
+        return run_dynamic(scene, folder, overwrite, progress, resume)
     tic = time.perf_counter()
     folder = io.prepare_folder(folder, overwrite or resume is not None)
     setup = InnerLame(scene)
@@ -186,3 +206,204 @@ def _figures(setup: InnerLame, x: np.ndarray, record: dict, folder: Path) -> Non
     plots.top_view(points, setup.mesh.t, folder / "top.png", title)
     plots.energy_curves(record["steps"], folder / "energy.png")
     plots.slope_curves(record["steps"], setup.scene.w, folder / "slopes.png")
+
+
+#: The paper's criterion for a quasi-static dynamic run: kinetic energy at most 5 % of elastic.
+KINETIC_CRITERION = 0.05
+
+
+def _outer_dw_modes(setup: InnerLame, x: np.ndarray) -> tuple[int, float]:
+    """Fourier mode of ``w - w0`` on the outer rim, and ``max |w - w0|`` over the sheet."""
+    _, w = nodal_fields(setup, x)
+    dw = w - setup.w0[setup.space.bending_basis.nodal_dofs[0]]
+    ring = setup.full_ring(np.vstack([setup.mesh.p, dw]), setup.scene.n_r)[2]
+    theta = np.linspace(0.0, 2 * np.pi, ring.size, endpoint=False)
+    if np.ptp(ring) == 0.0:
+        return 0, 0.0
+    return obs.fourier_wavenumber(theta, ring, kmax=ring.size // 3), float(np.abs(dw).max())
+
+
+def _dynamic_record(setup: InnerLame, step: DynamicStep, full: bool) -> dict:
+    parts = setup.problem.energy_parts(step.x)
+    m_dw, max_dw = _outer_dw_modes(setup, step.x)
+    points = deformed_points(setup, step.x)
+    record = {
+        "stage": "dynamic",
+        "time": step.time,
+        "delta": step.load,
+        "h": step.h,
+        "m": obs.sign_change_wavenumber(setup.full_ring(points, setup.scene.n_r)[2]),
+        "m_fourier_dw": m_dw,
+        "max_dw": max_dw,
+        "energy_elastic": step.elastic,
+        "energy_kinetic": step.kinetic,
+        "energy_stretching": parts["stretching"] * setup.copies,
+        "energy_bending": parts["bending"] * setup.copies,
+        "rim_work": step.state.work,
+        "dissipated": step.state.dissipated,
+        "numerical_dissipation": step.balance_error,
+        "kinetic_ratio": step.kinetic / step.elastic if step.elastic > 0 else 0.0,
+        "newton_iterations": step.solve.iterations,
+        "rejected_steps": step.rejected,
+        "energy_total": step.elastic,
+    }
+    if full:
+        record = {**measure(setup, step.x, step.load), **record}
+    return record
+
+
+def kinetic_summary(steps: list[dict], t: float) -> dict:
+    """The paper's kinetic criterion over the dynamic steps of a run.
+
+    The onset of wrinkling is the first step where ``max |w - w0|`` exceeds the thickness
+    ``t``.  Returns the onset time and Delta, the largest ``K / E`` after it, whether that
+    meets :data:`KINETIC_CRITERION`, and the Delta after which ``K / E`` stays below it.
+    """
+    dynamic = [s for s in steps if s.get("stage") == "dynamic"]
+    onset = next((i for i, s in enumerate(dynamic) if s["max_dw"] > t), None)
+    if onset is None:
+        return {"onset_time": None, "onset_delta": None, "kinetic_ratio_max_after_onset": None,
+                "criterion": KINETIC_CRITERION, "criterion_met": None,
+                "delta_below_criterion": None}
+    after = dynamic[onset:]
+    peak = max(s["kinetic_ratio"] for s in after)
+    above = [i for i, s in enumerate(after) if s["kinetic_ratio"] > KINETIC_CRITERION]
+    below = after[above[-1] + 1]["delta"] if above and above[-1] + 1 < len(after) else (
+        None if above else after[0]["delta"])
+    return {"onset_time": after[0]["time"], "onset_delta": after[0]["delta"],
+            "kinetic_ratio_max_after_onset": peak, "criterion": KINETIC_CRITERION,
+            "criterion_met": peak <= KINETIC_CRITERION, "delta_below_criterion": below}
+
+
+def _write_series(folder: Path, steps: list[dict]) -> None:
+    """The ParaView time series ``series.pvd`` of the frames written so far."""
+    rows = "".join(f'  <DataSet timestep="{s["time"]!r}" file="{s["frame"]}"/>\n'
+                   for s in steps if s.get("frame"))
+    io.write_text(folder / "series.pvd", '<?xml version="1.0"?>\n<VTKFile type="Collection" '
+                  f'version="0.1">\n<Collection>\n{rows}</Collection>\n</VTKFile>\n')
+
+
+def run_dynamic(
+    scene: Scene,
+    folder: Path,
+    overwrite: bool = False,
+    progress: Callable[[Step, dict], None] | None = None,
+    resume: tuple[dict, DynamicState | PathState] | None = None,
+) -> dict:
+    """Run ``scene`` with the dynamic protocol (``protocol = "dynamic"``, docs/dynamics.md).
+
+    The rim is ramped to ``delta_max`` by ``Delta(t) = delta_max s(t / ramp_time)`` and the
+    motion integrated implicitly (:func:`annulus.solve.dynamics.integrate`).  With
+    ``dynamic_until < delta_max`` (the hybrid) dynamics stops when Delta reaches it, the
+    state is minimized statically at that Delta (the hand-off, recorded in ``handoff``) and
+    the quasi-static path (:meth:`InnerLame.follow`) continues to ``delta_max``.  Arguments
+    and the returned record are those of :func:`run_scene`; checkpoints are written after
+    every step and ``resume`` continues either stage exactly.
+    """
+    tic = time.perf_counter()
+    folder = io.prepare_folder(folder, overwrite or resume is not None)
+    (folder / "frames").mkdir(exist_ok=True)
+    setup = InnerLame(scene)
+    mass = mass_matrix(setup.space, scene.material, scene.density, scene.inplane_inertia)
+    potential = IncrementalPotential(setup.problem, mass, SCHEMES[scene.scheme], scene.damping)
+    options = TimeStepOptions(scene.time_step, scene.max_time_step, scene.min_time_step)
+    newton = NewtonOptions(energy_scale=1e-6 * scene.material.B)
+    hybrid = scene.dynamic_until < scene.delta_max
+    t_stop = scene.ramp_time * (
+        smooth_step_inverse(scene.dynamic_until / scene.delta_max) if hybrid else 1.0)
+    if resume is None:
+        record = {"schema": io.SCHEMA, "status": "running", "reason": "",
+                  "params": scene.to_dict(), "steps": [], "snaps": [], "handoff": None,
+                  "timing": {"wall_s": 0.0}}
+        start = initial_state(setup.problem, setup.reference_state(), options)
+    else:
+        record, start = resume
+        record["status"], record["reason"] = "running", ""
+    previous_wall = record["timing"]["wall_s"]
+
+    def on_dynamic(step: DynamicStep) -> None:
+        index = len(record["steps"])
+        last = step.time >= t_stop * (1 - 1e-12)
+        full = index % scene.output_every == 0 or last
+        measured = _dynamic_record(setup, step, full)
+        if full:
+            measured["frame"] = f"frames/frame_{index:05d}.vtu"
+            save_fields(setup, step.x, folder, measured["frame"][:-4])
+            (folder / f"{measured['frame'][:-4]}.npz").unlink()
+        record["steps"].append(measured)
+        record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
+        io.write_npz(folder / "state.npz", record=np.array(json.dumps(record)),
+                     **step.state.arrays())
+        io.write_json(folder / "result.json", record)
+        if full:
+            _write_series(folder, record["steps"])
+        if progress is not None:
+            progress(Step(step.load, step.x, step.solve), measured)
+
+    def on_static(step: Step) -> None:
+        measured = {**measure(setup, step.x, step.load), "stage": "static"}
+        record["steps"].append(_step_record(step, measured))
+        record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
+        _save_checkpoint(folder, record, step.path)
+        if progress is not None:
+            progress(step, measured)
+
+    final = None
+    try:
+        path = start if isinstance(start, PathState) else None
+        if path is None:
+            steps = integrate(potential, setup.constraint,
+                              lambda t: scene.delta_max * smooth_step(t / scene.ramp_time),
+                              t_stop, start, options, newton, on_dynamic)
+            final = steps[-1].x if steps else start.x
+            if hybrid:
+                path = _hand_off(setup, final, scene.dynamic_until, newton, record)
+        if path is not None:
+            final = path.states[-1]
+            steps = setup.follow(on_static, path)
+            final = steps[-1].x if steps else final
+        record["status"] = "complete"
+    except (DynamicsFailure, PathFailure) as failure:
+        record["status"], record["reason"] = "failed", str(failure)
+        final = failure.steps[-1].x if failure.steps else final
+    except KeyboardInterrupt:
+        record["status"] = "interrupted"
+        record["reason"] = f"interrupted; continue with: annulus run --resume {folder}"
+        record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
+        io.write_json(folder / "result.json", record)
+        raise
+    record["dynamics"] = kinetic_summary(record["steps"], scene.t)
+    record["snaps"] = _snaps([s for s in record["steps"] if s.get("stage") == "static"])
+    if final is not None:
+        save_fields(setup, final, folder, "final")
+        full_steps = [s for s in record["steps"] if "alpha_in" in s]
+        if full_steps:
+            _figures(setup, final, {**record, "steps": full_steps}, folder)
+        dynamic = [s for s in record["steps"] if s.get("stage") == "dynamic"]
+        if dynamic:
+            plots.wavenumber_history(dynamic, folder / "wavenumber.png")
+            plots.dynamic_energies(dynamic, folder / "energies_time.png")
+    record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
+    io.write_json(folder / "result.json", record)
+    return record
+
+
+def _hand_off(setup: InnerLame, x: np.ndarray, delta: float, newton: NewtonOptions,
+              record: dict) -> PathState:
+    """Minimize the dynamic state statically at ``delta``; record the hand-off; start the path."""
+    result = minimize(setup.problem, x, setup.constraint(delta), newton)
+    before = record["steps"][-1]
+    m_after = obs.sign_change_wavenumber(
+        setup.full_ring(deformed_points(setup, result.x), setup.scene.n_r)[2])
+    record["handoff"] = {
+        "time": before["time"], "delta": delta, "m_dynamic": before["m"], "m_static": m_after,
+        "m_fourier_dw_dynamic": before["m_fourier_dw"],
+        "m_fourier_dw_static": _outer_dw_modes(setup, result.x)[0],
+        "energy_dynamic": before["energy_elastic"], "kinetic_dynamic": before["energy_kinetic"],
+        "energy_static": result.energy, "converged": result.converged,
+        "negative_eigenvalues": result.negative_eigenvalues, "newton_iterations":
+        result.iterations,
+    }
+    if not result.converged and not result.saddle:
+        raise DynamicsFailure(f"hand-off at Delta = {delta:.6g}: {result.reason}", [])
+    return PathState([result.x], [delta], setup.scene.first_step)

@@ -60,6 +60,29 @@ class Scene:
         Simulate ``sector`` wavelengths of a ``mode M`` scene with cyclic symmetry
         (``M`` must be a multiple of it, and ``n_theta`` of ``M / sector``); energies
         are reported for the full annulus.
+    protocol : str
+        ``"static"`` (quasi-static path following) or ``"dynamic"`` (implicit dynamics with
+        the rim ramped over ``ramp_time``, docs/dynamics.md).  The keys below act only on
+        ``"dynamic"``.
+    density : float
+        Mass density (kg/m^3; the paper's 1000).
+    ramp_time : float
+        Duration T (s) of the smooth-step ramp of the rim to ``delta_max`` (paper: 20 s for
+        thick sheets, 80 s for the thinnest).
+    damping : float
+        Mass-proportional damping rate c (1/s); 5 by default: about critical for the
+        wrinkle modes selected at the default thickness (docs/dynamics.md).
+    scheme : str
+        ``"backward_euler"`` (dissipative, default) or ``"average_acceleration"``.
+    time_step, max_time_step, min_time_step : float
+        First, largest and smallest time step (s); steps halve on rejection, double when easy.
+    inplane_inertia : bool
+        Give the membrane its mass too (slower; off by default, docs/dynamics.md).
+    dynamic_until : float
+        Hybrid protocol: dynamics until Delta reaches this value, then quasi-static path
+        following to ``delta_max``; the default 1 exceeds any ``delta_max`` (fully dynamic).
+    output_every : int
+        Full measurements and a ParaView frame every this many time steps (and at the end).
     """
 
     w: float = 1.0
@@ -80,6 +103,17 @@ class Scene:
     max_step: float = 0.02
     elements_per_wavelength: int | None = None
     sector: int | None = None
+    protocol: str = "static"
+    density: float = 1000.0
+    ramp_time: float = 20.0
+    damping: float = 5.0
+    scheme: str = "backward_euler"
+    time_step: float = 0.01
+    max_time_step: float = 0.2
+    min_time_step: float = 1e-6
+    inplane_inertia: bool = False
+    dynamic_until: float = 1.0
+    output_every: int = 10
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -102,6 +136,7 @@ class Scene:
         lo, hi = self.mode_band
         if not 2 <= lo <= hi:
             raise ValueError(f"mode_band must satisfy 2 <= m_lo <= m_hi, got {self.mode_band}")
+        self._check_dynamics()
         mode = self.imposed_mode
         if self.elements_per_wavelength is not None:
             if mode is None or self.elements_per_wavelength < MIN_ELEMENTS_PER_WAVELENGTH:
@@ -125,6 +160,24 @@ class Scene:
                 f"n_theta = {self.n_theta} gives {self.n_theta / mode:.1f} elements per "
                 f"wavelength of mode {mode}; at least {MIN_ELEMENTS_PER_WAVELENGTH} are needed"
             )
+
+    def _check_dynamics(self) -> None:
+        if self.protocol not in ("static", "dynamic"):
+            raise ValueError(f"protocol must be 'static' or 'dynamic', got {self.protocol!r}")
+        if self.scheme not in ("backward_euler", "average_acceleration"):
+            raise ValueError("scheme must be 'backward_euler' or 'average_acceleration', "
+                             f"got {self.scheme!r}")
+        if self.density <= 0 or self.ramp_time <= 0:
+            raise ValueError(f"density and ramp_time must be > 0, got {self.density}, "
+                             f"{self.ramp_time}")
+        if self.damping < 0:
+            raise ValueError(f"damping must be >= 0 (1/s), got {self.damping}")
+        if not 0 < self.min_time_step <= self.time_step <= self.max_time_step:
+            raise ValueError("need 0 < min_time_step <= time_step <= max_time_step")
+        if self.dynamic_until <= 0:
+            raise ValueError(f"dynamic_until must be > 0, got {self.dynamic_until}")
+        if self.output_every < 1:
+            raise ValueError(f"output_every must be >= 1, got {self.output_every}")
 
     @property
     def imposed_mode(self) -> int | None:
@@ -195,6 +248,8 @@ def _typed(key: str, value):
                 and all(isinstance(v, int) and not isinstance(v, bool) for v in value)):
             return tuple(value)
         raise ValueError(f"{key} must be a pair of integers [m_lo, m_hi], got {value!r}")
+    if expected is bool and isinstance(value, bool):
+        return value
     if isinstance(value, expected) and not isinstance(value, bool):
         return value
     raise ValueError(f"{key} must be of type {expected.__name__}, got {value!r}")
