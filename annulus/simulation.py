@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +21,7 @@ from .engine.inertia import mass_matrix
 from .observe import observables as obs
 from .observe.measurements import deformed_points, measure, nodal_fields
 from .scenes import InnerLame, Scene
-from .solve.continuation import PathFailure, PathState, Step
+from .solve.continuation import PathFailure, PathOptions, PathState, Step
 from .solve.dynamics import (
     SCHEMES,
     DynamicsFailure,
@@ -390,8 +391,13 @@ def run_dynamic(
 
 def _hand_off(setup: InnerLame, x: np.ndarray, delta: float, newton: NewtonOptions,
               record: dict) -> PathState:
-    """Minimize the dynamic state statically at ``delta``; record the hand-off; start the path."""
-    result = minimize(setup.problem, x, setup.constraint(delta), newton)
+    """Minimize the dynamic state statically at ``delta``; record the hand-off; start the path.
+
+    The moving state can be far from the static minimum, so the descent gets the iteration
+    budget of a snap (:class:`annulus.solve.continuation.PathOptions`).
+    """
+    budget = replace(newton, max_iterations=PathOptions().snap_iterations)
+    result = minimize(setup.problem, x, setup.constraint(delta), budget)
     before = record["steps"][-1]
     m_after = obs.sign_change_wavenumber(
         setup.full_ring(deformed_points(setup, result.x), setup.scene.n_r)[2])
@@ -399,7 +405,8 @@ def _hand_off(setup: InnerLame, x: np.ndarray, delta: float, newton: NewtonOptio
         "time": before["time"], "delta": delta, "m_dynamic": before["m"], "m_static": m_after,
         "m_fourier_dw_dynamic": before["m_fourier_dw"],
         "m_fourier_dw_static": _outer_dw_modes(setup, result.x)[0],
-        "energy_dynamic": before["energy_elastic"], "kinetic_dynamic": before["energy_kinetic"],
+        "energy_dynamic": before["energy_elastic"],
+        "kinetic_dynamic": float(before["energy_kinetic"]),
         "energy_static": result.energy, "converged": result.converged,
         "negative_eigenvalues": result.negative_eigenvalues, "newton_iterations":
         result.iterations,

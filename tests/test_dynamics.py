@@ -1,0 +1,225 @@
+"""The dynamic protocol: incremental potential, mass, energy balance, runs, resume, hybrid.
+
+Reference values: the incremental potential's gradient and Hessian are checked by Taylor
+remainders (O(eps^2), docs/dynamics.md); the mass of a constant field is ``rho t`` times
+the mesh area; the average-acceleration scheme conserves ``E + K - W`` exactly for a
+quadratic energy and to O(h^2) otherwise (Newmark 1959; Hughes, *The Finite Element
+Method*, sec. 9.3), so over a short run the balance must close to 1 %.
+"""
+
+import json
+
+import numpy as np
+import pytest
+from skfem import MeshTri
+
+from annulus.cli import main
+from annulus.engine.fvk import FvKProblem
+from annulus.engine.inertia import mass_matrix
+from annulus.engine.material import Material
+from annulus.engine.space import FvKSpace
+from annulus.scenes import InnerLame
+from annulus.scenes.scene import load_scene
+from annulus.simulation import load_checkpoint, run_scene
+from annulus.solve.dynamics import (
+    SCHEMES,
+    IncrementalPotential,
+    TimeStepOptions,
+    initial_state,
+    integrate,
+    smooth_step,
+    smooth_step_inverse,
+)
+from annulus.solve.minimizer import NewtonOptions
+
+STEPS = np.array([1e-2, 1e-3, 1e-4])
+
+#: A small, fast dynamic scene: half-width annulus, thick sheet, 3 x 48 mesh.
+SMALL = {"w": 0.5, "t": 5e-3, "n_r": 3, "n_theta": 48, "imperfection": "random",
+         "amplitude": 0.01, "mode_band": [2, 12], "delta_max": 0.03, "protocol": "dynamic",
+         "ramp_time": 0.5, "output_every": 5}
+
+
+def _rates(remainders):
+    return np.log10(remainders[:-1] / remainders[1:])
+
+
+def _potential(rng, scheme, damping, inplane):
+    mesh = MeshTri.init_tensor(np.linspace(0, 1, 5), np.linspace(0, 0.8, 4))
+    space = FvKSpace(mesh, 3)
+    material = Material(E=2.0e5, nu=0.3, t=0.02)
+    problem = FvKProblem(space, material, w0=0.05 * rng.standard_normal(space.n_w))
+    potential = IncrementalPotential(problem, mass_matrix(space, material, 1000.0, inplane),
+                                     SCHEMES[scheme], damping)
+    n = space.size
+    potential.start(*(0.1 * rng.standard_normal((3, n))), h=0.05)
+    return potential
+
+
+@pytest.mark.parametrize("inplane", [False, True])
+@pytest.mark.parametrize("scheme,damping", [("backward_euler", 5.0),
+                                            ("average_acceleration", 0.0),
+                                            ("average_acceleration", 3.0)])
+def test_incremental_potential_taylor(rng, scheme, damping, inplane):
+    """grad Pi and Hess Pi are the derivatives of Pi: remainders fall by 100 per decade."""
+    potential = _potential(rng, scheme, damping, inplane)
+    x = 0.1 * rng.standard_normal(potential.mass.shape[0])
+    d = rng.standard_normal(x.size)
+    P, (R, K) = potential.energy(x), potential.linearize(x)
+    assert np.allclose(R, potential.residual(x), rtol=1e-12, atol=1e-12 * abs(R).max())
+    energy = np.array([abs(potential.energy(x + e * d) - P - e * R @ d) for e in STEPS])
+    gradient = np.array([np.linalg.norm(potential.residual(x + e * d) - R - e * (K @ d))
+                         for e in STEPS])
+    for remainders in (energy, gradient):
+        assert np.all((_rates(remainders) > 1.9) & (_rates(remainders) < 2.1)), remainders
+
+
+def test_stationary_point_is_the_equation_of_motion(rng):
+    """grad Pi = grad E + M a(x) + c M v(x), with the scheme's a(x) and v(x)."""
+    potential = _potential(rng, "average_acceleration", 2.0, True)
+    x = rng.standard_normal(potential.mass.shape[0])
+    M, c = potential.mass, potential.damping
+    force = (potential.problem.residual(x) + M @ potential.acceleration(x)
+             + c * M @ potential.velocity(x))
+    assert np.allclose(potential.residual(x), force, rtol=1e-12, atol=1e-12 * abs(force).max())
+
+
+def test_mass_of_a_constant_field_is_rho_t_area():
+    setup = InnerLame(load_scene(None, {**SMALL}))
+    material, space = setup.scene.material, setup.space
+    M = mass_matrix(space, material, 1000.0)
+    area = setup.space.bending_basis.dx.sum()
+    ones_w = space.join(np.zeros(space.n_u), space.project_w(lambda p: 1.0 + 0 * p[0]))
+    ones_u = space.join(space.interpolate_u(lambda p: np.array([1.0 + 0 * p[0], 0 * p[0]])),
+                        np.zeros(space.n_w))
+    for ones in (ones_w, ones_u):
+        assert ones @ (M @ ones) == pytest.approx(1000.0 * material.t * area, rel=1e-12)
+    assert mass_matrix(space, material, 1000.0, inplane=False)[: space.n_u].nnz == 0
+
+
+def test_inplane_relaxation_minimizes_the_potential(rng):
+    """With a massive membrane, relax solves Pi's own membrane block (not E's)."""
+    setup = InnerLame(load_scene(None, {**SMALL}))
+    M = mass_matrix(setup.space, setup.scene.material, 1000.0, inplane=True)
+    potential = IncrementalPotential(setup.problem, M, SCHEMES["backward_euler"], 5.0)
+    n = setup.space.size
+    potential.start(np.zeros(n), 0.01 * rng.standard_normal(n), np.zeros(n), h=0.01)
+    constraint = setup.constraint(0.01)
+    x = constraint.expand(constraint.restrict(setup.reference_state()))
+    columns, eta = potential.relax(x, constraint)
+    dy = np.zeros(constraint.T.shape[1])
+    dy[columns] = eta
+    before = constraint.reduce(potential.residual(x))[columns]
+    after = constraint.reduce(potential.residual(x + constraint.T @ dy))[columns]
+    assert np.linalg.norm(after) < 1e-8 * np.linalg.norm(before)
+
+
+def test_smooth_step():
+    x = np.linspace(0, 1, 101)
+    s = smooth_step(x)
+    assert s[0] == 0.0 and s[-1] == 1.0 and np.all(np.diff(s) > 0)
+    e, inner = 1e-5, x[1:-1]
+    slope = (smooth_step(inner + e) - smooth_step(inner - e)) / (2 * e)
+    assert np.allclose(slope, 30 * inner**2 * (1 - inner) ** 2, atol=1e-8)  # s' = 30 x^2 (1-x)^2
+    assert smooth_step(e) / e < 1e-8 and (1 - smooth_step(1 - e)) / e < 1e-8
+    assert smooth_step_inverse(smooth_step(0.3)) == pytest.approx(0.3, abs=1e-12)
+
+
+def _short_run(scheme, damping):
+    """0.15 s of the SMALL scene's ramp: wrinkles start, so the energy is far from quadratic."""
+    scene = load_scene(None, {**SMALL, "scheme": scheme, "damping": damping})
+    setup = InnerLame(scene)
+    mass = mass_matrix(setup.space, scene.material, scene.density, inplane=True)
+    potential = IncrementalPotential(setup.problem, mass, SCHEMES[scheme], damping)
+    options = TimeStepOptions(first_step=0.005, max_step=0.005)
+    start = initial_state(setup.problem, setup.reference_state(), options)
+    return integrate(potential, setup.constraint,
+                     lambda t: scene.delta_max * smooth_step(t / scene.ramp_time), 0.15, start,
+                     options, NewtonOptions(energy_scale=1e-6 * scene.material.B))
+
+
+def test_energy_balance_without_damping():
+    """Average acceleration, c = 0: E + K - W is constant to 1 % of the work done."""
+    steps = _short_run("average_acceleration", 0.0)
+    work = max(abs(s.state.work) for s in steps)
+    error = max(abs(s.balance_error) for s in steps)
+    assert max(s.kinetic for s in steps) > 1e-3 * work  # the run is not quasi-static
+    assert error < 0.01 * work, (error, work)
+
+
+def test_energy_balance_with_damping():
+    """With damping the dissipated energy closes the balance; without it, it would not."""
+    steps = _short_run("average_acceleration", 20.0)
+    work = max(abs(s.state.work) for s in steps)
+    error = max(abs(s.balance_error) for s in steps)
+    assert error < 0.01 * work, (error, work)
+    assert steps[-1].state.dissipated > 0.05 * work
+    backward = _short_run("backward_euler", 20.0)
+    assert backward[-1].balance_error > 0.0  # backward Euler dissipates numerically
+
+
+def test_dynamic_run_records_and_resumes(tmp_path):
+    """A short run writes every per-step field; an interrupted run resumes to the same result."""
+    scene = load_scene(None, SMALL)
+    reference = run_scene(scene, tmp_path / "reference")
+    assert reference["status"] == "complete"
+    steps = reference["steps"]
+    assert steps[-1]["time"] == pytest.approx(SMALL["ramp_time"])
+    assert steps[-1]["delta"] == pytest.approx(SMALL["delta_max"])
+    for key in ("time", "delta", "m", "m_fourier_dw", "kinetic_ratio", "energy_elastic",
+                "energy_kinetic", "rim_work", "dissipated", "newton_iterations"):
+        assert all(key in s for s in steps), key
+    assert "alpha_in" in steps[-1] and "frame" in steps[-1]
+    summary = reference["dynamics"]
+    assert summary["onset_delta"] is not None and summary["kinetic_ratio_max_after_onset"] > 0
+    folder = tmp_path / "reference"
+    series = (folder / "series.pvd").read_text()
+    frames = [s["frame"] for s in steps if "frame" in s]
+    assert all(f'file="{f}"' in series and (folder / f).exists() for f in frames)
+    assert (folder / "wavenumber.png").exists() and (folder / "energies_time.png").exists()
+
+    seen = []
+
+    def stop_after_seven(step, measured):
+        seen.append(step)
+        if len(seen) == 7:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_scene(scene, tmp_path / "killed", progress=stop_after_seven)
+    record, state = load_checkpoint(tmp_path / "killed")
+    assert record["status"] == "running" and len(record["steps"]) == 7
+    resumed = run_scene(load_scene(None, record["params"]), tmp_path / "killed",
+                        resume=(record, state))
+    assert resumed["status"] == "complete"
+    assert len(resumed["steps"]) == len(steps)
+    a = np.load(folder / "final.npz")["x"]
+    b = np.load(tmp_path / "killed" / "final.npz")["x"]
+    assert np.array_equal(a, b)
+
+
+def test_hybrid_hands_off_to_the_static_path(tmp_path):
+    record = run_scene(load_scene(None, {**SMALL, "dynamic_until": 0.015}), tmp_path / "hybrid")
+    assert record["status"] == "complete"
+    handoff = record["handoff"]
+    assert handoff["delta"] == pytest.approx(0.015) and handoff["converged"]
+    stages = [s["stage"] for s in record["steps"]]
+    assert stages[0] == "dynamic" and stages[-1] == "static"
+    assert stages == sorted(stages)  # dynamic steps, then static ones
+    assert record["steps"][-1]["delta"] == pytest.approx(SMALL["delta_max"])
+    assert all(s["stable"] for s in record["steps"] if s["stage"] == "static")
+    saved = json.loads((tmp_path / "hybrid" / "result.json").read_text())
+    assert saved["status"] == "complete" and saved["handoff"] == handoff
+
+
+@pytest.mark.parametrize("flag,value,needle", [
+    ("--protocol", "dyn", "protocol"), ("--density", "-1", "density"),
+    ("--damping", "-2", "damping"), ("--scheme", "rk4", "scheme"),
+    ("--ramp-time", "0", "ramp_time"),
+])
+def test_bad_dynamic_flags(tmp_path, capsys, flag, value, needle):
+    out = tmp_path / "out"
+    assert main(["run", "--protocol", "dynamic", flag, value, "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert needle in err and len(err.splitlines()) == 1
+    assert not out.exists()
