@@ -246,6 +246,8 @@ def _dynamic_record(setup: InnerLame, step: DynamicStep, full: bool) -> dict:
         "kinetic_ratio": step.kinetic / step.elastic if step.elastic > 0 else 0.0,
         "newton_iterations": step.solve.iterations,
         "rejected_steps": step.rejected,
+        "rejected_iterations": step.rejected_iterations,
+        "timing": dict(step.solve.timing),
         "energy_total": step.elastic,
     }
     if full:

@@ -47,7 +47,10 @@ dissipation, which is reported as ``W - E - K - D`` (minus its initial value).
 Time steps are ``h = max_step / 2**k``: a step whose Newton iterations meet a Hessian
 that is not positive definite (the mass no longer dominates the flat state's unstable
 growth rate ``s``, which needs ``h s < 1``), or that does not converge, is rejected and
-retried with half the step; after an easy step the next one doubles.
+retried with half the step; after an easy step the next one doubles, except within
+``cooldown`` steps of a rejection (doubling straight back into the step that failed
+wastes a factorization).  Newton starts from ``x_tilde + beta h^2 a_n``, the new position
+if the acceleration did not change, which is one order better than ``x_tilde``.
 """
 
 from __future__ import annotations
@@ -213,6 +216,8 @@ class TimeStepOptions:
         Newton iterations at or below which the next step doubles.
     max_iterations : int
         Newton iterations of one step before it is rejected and halved.
+    cooldown : int
+        Accepted steps after a rejection before the step may double again.
     """
 
     first_step: float = 0.01
@@ -220,6 +225,7 @@ class TimeStepOptions:
     min_step: float = 1e-6
     easy_iterations: int = 4
     max_iterations: int = 25
+    cooldown: int = 4
 
     def __post_init__(self) -> None:
         if not 0.0 < self.min_step <= self.first_step <= self.max_step:
@@ -245,6 +251,9 @@ class DynamicState:
         Rim work and energy dissipated by the damping so far (J).
     energy0 : float
         ``E`` at time 0, the reference of the energy balance.
+    calm : int
+        Accepted steps since the last rejection (the step may double once it exceeds
+        :attr:`TimeStepOptions.cooldown`).
     """
 
     x: np.ndarray
@@ -256,20 +265,22 @@ class DynamicState:
     work: float = 0.0
     dissipated: float = 0.0
     energy0: float = 0.0
+    calm: int = 0
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The state as named arrays (for ``numpy.savez``)."""
         return {"x": self.x, "v": self.v, "a": self.a, "force": self.force,
                 "time": np.array(self.time), "level": np.array(self.level),
                 "work": np.array(self.work), "dissipated": np.array(self.dissipated),
-                "energy0": np.array(self.energy0)}
+                "energy0": np.array(self.energy0), "calm": np.array(self.calm)}
 
     @classmethod
     def from_arrays(cls, data) -> DynamicState:
         """Rebuild from :meth:`arrays` (or an open ``.npz`` holding them)."""
         return cls(np.array(data["x"]), np.array(data["v"]), np.array(data["a"]),
                    np.array(data["force"]), float(data["time"]), int(data["level"]),
-                   float(data["work"]), float(data["dissipated"]), float(data["energy0"]))
+                   float(data["work"]), float(data["dissipated"]), float(data["energy0"]),
+                   int(data["calm"]))
 
 
 @dataclass
@@ -286,6 +297,8 @@ class DynamicStep:
         The state after the step (its checkpoint).
     rejected : int
         Rejected attempts (halvings) before this step was accepted.
+    rejected_iterations : int
+        Newton iterations (factorizations) spent in those attempts.
     elastic, kinetic : float
         ``E(x)`` and ``v^T M v / 2`` (J).
     """
@@ -296,6 +309,7 @@ class DynamicStep:
     solve: SolveResult
     state: DynamicState
     rejected: int
+    rejected_iterations: int
     elastic: float
     kinetic: float
 
@@ -329,7 +343,7 @@ def initial_state(problem: ForceProblem, x0: np.ndarray, options: TimeStepOption
     level = int(np.ceil(np.log2(options.max_step / options.first_step) - 1e-12))
     zero = np.zeros_like(x0)
     return DynamicState(x0, zero, zero.copy(), problem.residual(x0), 0.0, max(level, 0),
-                        energy0=problem.energy(x0))
+                        energy0=problem.energy(x0), calm=options.cooldown + 1)
 
 
 def integrate(
@@ -378,7 +392,8 @@ def integrate(
                      max_shifts=0)
     problem, M, c = potential.problem, potential.mass, potential.damping
     steps: list[DynamicStep] = []
-    level, rejected, reason = state.level, 0, "no step tried"
+    level, rejected, reason, calm = state.level, 0, "no step tried", state.calm
+    wasted = 0
     while state.time < t_end * (1 - 1e-12):
         h_level = options.max_step / 2.0**level
         if h_level < options.min_step * (1 - 1e-12):
@@ -390,9 +405,11 @@ def integrate(
         load = load_at(time)
         constraint = constraint_at(load)
         potential.start(state.x, state.v, state.a, h)
-        result = minimize(potential, potential.x_tilde, constraint, newton)
+        guess = potential.x_tilde + potential.scheme.beta * h * h * state.a
+        result = minimize(potential, guess, constraint, newton)
         if not result.converged:
-            level, rejected, reason = level + 1, rejected + 1, result.reason
+            level, rejected, reason, calm = level + 1, rejected + 1, result.reason, 0
+            wasted += result.iterations
             continue
         x = result.x
         a, v = potential.acceleration(x), potential.velocity(x)
@@ -400,13 +417,14 @@ def integrate(
         dx = x - state.x
         work = state.work + 0.5 * (state.force + force) @ dx
         dissipated = state.dissipated + 0.5 * c * ((M @ state.v) + (M @ v)) @ dx
-        if result.iterations <= options.easy_iterations and level > 0:
+        calm += 1
+        if result.iterations <= options.easy_iterations and level > 0 and calm > options.cooldown:
             level -= 1
-        state = DynamicState(x, v, a, force, time, level, work, dissipated, state.energy0)
-        step = DynamicStep(time, load, h, result, state, rejected, problem.energy(x),
+        state = DynamicState(x, v, a, force, time, level, work, dissipated, state.energy0, calm)
+        step = DynamicStep(time, load, h, result, state, rejected, wasted, problem.energy(x),
                            0.5 * v @ (M @ v))
         steps.append(step)
-        rejected = 0
+        rejected = wasted = 0
         if on_step is not None:
             on_step(step)
     return steps
