@@ -120,7 +120,8 @@ def _run(args: argparse.Namespace) -> int:
     if not args.quiet:
         from tqdm import tqdm
 
-        bar = tqdm(total=scene.delta_max, initial=resume[1].loads[-1] if resume else 0.0,
+        reached = resume[0]["steps"][-1]["delta"] if resume and resume[0]["steps"] else 0.0
+        bar = tqdm(total=scene.delta_max, initial=reached,
                    unit="Delta", bar_format=(
             "{l_bar}{bar}| Delta {n:.4f}/{total:.3f} [{elapsed}<{remaining}{postfix}]"))
 

@@ -228,6 +228,7 @@ def _dynamic_record(setup: InnerLame, step: DynamicStep, full: bool) -> dict:
     parts = setup.problem.energy_parts(step.x)
     m_dw, max_dw = _outer_dw_modes(setup, step.x)
     points = deformed_points(setup, step.x)
+    n = setup.copies  # a sector's energies are reported for the full annulus
     record = {
         "stage": "dynamic",
         "time": step.time,
@@ -236,19 +237,19 @@ def _dynamic_record(setup: InnerLame, step: DynamicStep, full: bool) -> dict:
         "m": obs.sign_change_wavenumber(setup.full_ring(points, setup.scene.n_r)[2]),
         "m_fourier_dw": m_dw,
         "max_dw": max_dw,
-        "energy_elastic": step.elastic,
-        "energy_kinetic": step.kinetic,
-        "energy_stretching": parts["stretching"] * setup.copies,
-        "energy_bending": parts["bending"] * setup.copies,
-        "rim_work": step.state.work,
-        "dissipated": step.state.dissipated,
-        "numerical_dissipation": step.balance_error,
+        "energy_elastic": n * step.elastic,
+        "energy_kinetic": n * step.kinetic,
+        "energy_stretching": n * parts["stretching"],
+        "energy_bending": n * parts["bending"],
+        "rim_work": n * step.state.work,
+        "dissipated": n * step.state.dissipated,
+        "numerical_dissipation": n * step.balance_error,
         "kinetic_ratio": step.kinetic / step.elastic if step.elastic > 0 else 0.0,
         "newton_iterations": step.solve.iterations,
         "rejected_steps": step.rejected,
         "rejected_iterations": step.rejected_iterations,
         "timing": dict(step.solve.timing),
-        "energy_total": step.elastic,
+        "energy_total": n * step.elastic,
     }
     if full:
         record = {**measure(setup, step.x, step.load), **record}
