@@ -187,10 +187,10 @@ def test_dynamic_run_records_and_resumes(tmp_path):
 
     with pytest.raises(KeyboardInterrupt):
         run_scene(scene, tmp_path / "killed", progress=stop_after_seven)
-    record, state = load_checkpoint(tmp_path / "killed")
+    record, _ = load_checkpoint(tmp_path / "killed")
     assert record["status"] == "running" and len(record["steps"]) == 7
-    resumed = run_scene(load_scene(None, record["params"]), tmp_path / "killed",
-                        resume=(record, state))
+    assert main(["run", "--resume", str(tmp_path / "killed")]) == 0  # with the progress bar
+    resumed = json.loads((tmp_path / "killed" / "result.json").read_text())
     assert resumed["status"] == "complete"
     assert len(resumed["steps"]) == len(steps)
     a = np.load(folder / "final.npz")["x"]
