@@ -139,12 +139,12 @@ def _short_run(scheme, damping):
 
 
 def test_energy_balance_without_damping():
-    """Average acceleration, c = 0: E + K - W is constant to 1 % of the work done."""
+    """Average acceleration, c = 0: E + K - W is constant (issue: to 1 %; measured 4e-7)."""
     steps = _short_run("average_acceleration", 0.0)
     work = max(abs(s.state.work) for s in steps)
     error = max(abs(s.balance_error) for s in steps)
-    assert max(s.kinetic for s in steps) > 1e-3 * work  # the run is not quasi-static
-    assert error < 0.01 * work, (error, work)
+    assert max(s.kinetic for s in steps) > 0.1 * work  # the run is far from quasi-static
+    assert error < 1e-4 * work, (error, work)
 
 
 def test_energy_balance_with_damping():
@@ -152,10 +152,11 @@ def test_energy_balance_with_damping():
     steps = _short_run("average_acceleration", 20.0)
     work = max(abs(s.state.work) for s in steps)
     error = max(abs(s.balance_error) for s in steps)
-    assert error < 0.01 * work, (error, work)
-    assert steps[-1].state.dissipated > 0.05 * work
+    assert error < 1e-4 * work, (error, work)  # measured 3e-8
+    assert steps[-1].state.dissipated > 0.1 * work  # measured 0.31: D matters
     backward = _short_run("backward_euler", 20.0)
-    assert backward[-1].balance_error > 0.0  # backward Euler dissipates numerically
+    # backward Euler dissipates numerically (measured 7e-3 of the work), which this detects
+    assert backward[-1].balance_error > 1e-3 * work
 
 
 def test_dynamic_run_records_and_resumes(tmp_path):
