@@ -4,7 +4,7 @@ Reference values: the incremental potential's gradient and Hessian are checked b
 remainders (O(eps^2), docs/dynamics.md); the mass of a constant field is ``rho t`` times
 the mesh area; the average-acceleration scheme conserves ``E + K - W`` exactly for a
 quadratic energy and to O(h^2) otherwise (Newmark 1959; Hughes, *The Finite Element
-Method*, sec. 9.3), so over a short run the balance must close to 1 %.
+Method*, ch. 9), so over a short run the balance must close to 1 %.
 """
 
 import json

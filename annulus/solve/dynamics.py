@@ -411,6 +411,9 @@ def integrate(
             level, rejected, reason, calm = level + 1, rejected + 1, result.reason, 0
             wasted += result.iterations
             continue
+        # The step's factorization is not reused; kept in every step it would hold
+        # memory in proportion to the number of steps.
+        result.factor = result.factor_x = None
         x = result.x
         a, v = potential.acceleration(x), potential.velocity(x)
         force = potential.residual(x)
