@@ -356,10 +356,9 @@ def run_dynamic(
     try:
         path = start if isinstance(start, PathState) else None
         if path is None:
-            steps = integrate(potential, setup.constraint,
+            final = integrate(potential, setup.constraint,
                               lambda t: scene.delta_max * smooth_step(t / scene.ramp_time),
-                              t_stop, start, options, newton, on_dynamic)
-            final = steps[-1].x if steps else start.x
+                              t_stop, start, options, newton, on_dynamic).x
             if hybrid:
                 path = _hand_off(setup, final, scene.dynamic_until, newton, record)
         if path is not None:
@@ -367,7 +366,10 @@ def run_dynamic(
             steps = setup.follow(on_static, path)
             final = steps[-1].x if steps else final
         record["status"] = "complete"
-    except (DynamicsFailure, PathFailure) as failure:
+    except DynamicsFailure as failure:
+        record["status"], record["reason"] = "failed", str(failure)
+        final = failure.state.x if record["steps"] else None
+    except PathFailure as failure:
         record["status"], record["reason"] = "failed", str(failure)
         final = failure.steps[-1].x if failure.steps else final
     except KeyboardInterrupt:
@@ -415,5 +417,5 @@ def _hand_off(setup: InnerLame, x: np.ndarray, delta: float, newton: NewtonOptio
         result.iterations,
     }
     if not result.converged and not result.saddle:
-        raise DynamicsFailure(f"hand-off at Delta = {delta:.6g}: {result.reason}", [])
+        raise PathFailure(f"hand-off at Delta = {delta:.6g}: {result.reason}", [])
     return PathState([result.x], [delta], setup.scene.first_step)

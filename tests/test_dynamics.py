@@ -133,9 +133,12 @@ def _short_run(scheme, damping):
     potential = IncrementalPotential(setup.problem, mass, SCHEMES[scheme], damping)
     options = TimeStepOptions(first_step=0.005, max_step=0.005)
     start = initial_state(setup.problem, setup.reference_state(), options)
-    return integrate(potential, setup.constraint,
-                     lambda t: scene.delta_max * smooth_step(t / scene.ramp_time), 0.15, start,
-                     options, NewtonOptions(energy_scale=1e-6 * scene.material.B))
+    steps = []
+    final = integrate(potential, setup.constraint,
+                      lambda t: scene.delta_max * smooth_step(t / scene.ramp_time), 0.15, start,
+                      options, NewtonOptions(energy_scale=1e-6 * scene.material.B), steps.append)
+    assert final is steps[-1].state and final.time == pytest.approx(0.15)
+    return steps
 
 
 def test_energy_balance_without_damping():
@@ -224,3 +227,14 @@ def test_bad_dynamic_flags(tmp_path, capsys, flag, value, needle):
     err = capsys.readouterr().err.strip()
     assert needle in err and len(err.splitlines()) == 1
     assert not out.exists()
+
+
+def test_too_large_step_fails_keeping_the_accepted_steps(tmp_path):
+    """h = 0.05 s, fixed: the step to t = 0.1 s (Delta = 1.7e-3, flat-state growth rate
+    s ~ 16 1/s, h s ~ 0.8) meets an indefinite Hessian of Pi and no smaller step is allowed."""
+    fixed = {"time_step": 0.05, "max_time_step": 0.05, "min_time_step": 0.05}
+    record = run_scene(load_scene(None, {**SMALL, **fixed}), tmp_path / "run")
+    assert record["status"] == "failed" and "time step below" in record["reason"]
+    saved = json.loads((tmp_path / "run" / "result.json").read_text())
+    assert saved["status"] == "failed" and len(saved["steps"]) == len(record["steps"]) >= 1
+    assert (tmp_path / "run" / "final.npz").exists()

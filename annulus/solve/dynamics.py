@@ -326,11 +326,11 @@ class DynamicStep:
 
 
 class DynamicsFailure(RuntimeError):
-    """The integration could not continue; ``steps`` holds every accepted step."""
+    """The integration could not continue; ``state`` is the last accepted state."""
 
-    def __init__(self, message: str, steps: list[DynamicStep]) -> None:
+    def __init__(self, message: str, state: DynamicState) -> None:
         super().__init__(message)
-        self.steps = steps
+        self.state = state
 
 
 def initial_state(problem: ForceProblem, x0: np.ndarray, options: TimeStepOptions) -> DynamicState:
@@ -355,7 +355,7 @@ def integrate(
     options: TimeStepOptions | None = None,
     newton: NewtonOptions | None = None,
     on_step: Callable[[DynamicStep], None] | None = None,
-) -> list[DynamicStep]:
+) -> DynamicState:
     """Integrate from ``state`` to ``t_end`` with adaptive implicit steps.
 
     Parameters
@@ -380,18 +380,19 @@ def integrate(
 
     Returns
     -------
-    list of DynamicStep
+    DynamicState
+        The state at ``t_end``.  The steps are handed to ``on_step`` one by one and not
+        kept (each holds four state vectors).
 
     Raises
     ------
     DynamicsFailure
-        When a step fails even at ``options.min_step``.
+        When a step fails even at ``options.min_step``; it carries the last accepted state.
     """
     options = options or TimeStepOptions()
     newton = replace(newton or NewtonOptions(), max_iterations=options.max_iterations,
                      max_shifts=0)
     problem, M, c = potential.problem, potential.mass, potential.damping
-    steps: list[DynamicStep] = []
     level, rejected, reason, calm = state.level, 0, "no step tried", state.calm
     wasted = 0
     while state.time < t_end * (1 - 1e-12):
@@ -399,7 +400,7 @@ def integrate(
         if h_level < options.min_step * (1 - 1e-12):
             raise DynamicsFailure(
                 f"time step below {options.min_step:g} s at t = {state.time:.6g} s: "
-                f"{reason}", steps)
+                f"{reason}", state)
         h = min(h_level, t_end - state.time)
         time = state.time + h if h < t_end - state.time else t_end
         load = load_at(time)
@@ -411,9 +412,7 @@ def integrate(
             level, rejected, reason, calm = level + 1, rejected + 1, result.reason, 0
             wasted += result.iterations
             continue
-        # The step's factorization is not reused; kept in every step it would hold
-        # memory in proportion to the number of steps.
-        result.factor = result.factor_x = None
+        result.factor = result.factor_x = None  # not reused: free it now
         x = result.x
         a, v = potential.acceleration(x), potential.velocity(x)
         force = potential.residual(x)
@@ -426,9 +425,8 @@ def integrate(
         state = DynamicState(x, v, a, force, time, level, work, dissipated, state.energy0, calm)
         step = DynamicStep(time, load, h, result, state, rejected, wasted, problem.energy(x),
                            0.5 * v @ (M @ v))
-        steps.append(step)
         rejected = wasted = 0
         if on_step is not None:
             on_step(step)
-    return steps
+    return state
 
