@@ -232,6 +232,12 @@ _RUN_FLAGS = {
     "sector": (int, "simulate this many wavelengths of a 'mode M' scene (cyclic symmetry)"),
     "elements_per_wavelength": (int, "set n_theta = N M, n_r = N w from the mode M"),
     "rim": (str, "inner-rim condition: 'inner-lame', 'clamped' or 'slip'"),
+    "protocol": (str, "'static' (quasi-static path) or 'dynamic' (docs/dynamics.md)"),
+    "density": (float, "mass density (kg/m^3), dynamic protocol"),
+    "ramp_time": (float, "ramp time T of the rim (s), dynamic protocol"),
+    "damping": (float, "mass-proportional damping c (1/s), dynamic protocol"),
+    "scheme": (str, "'backward_euler' or 'average_acceleration', dynamic protocol"),
+    "dynamic_until": (float, "hybrid: dynamics up to this Delta, then quasi-static"),
 }
 
 
@@ -299,7 +305,8 @@ def _run(args: argparse.Namespace) -> int:
     if not args.quiet:
         from tqdm import tqdm
 
-        bar = tqdm(total=scene.delta_max, initial=resume[1].loads[-1] if resume else 0.0,
+        reached = resume[0]["steps"][-1]["delta"] if resume and resume[0]["steps"] else 0.0
+        bar = tqdm(total=scene.delta_max, initial=reached,
                    unit="Delta", bar_format=(
             "{l_bar}{bar}| Delta {n:.4f}/{total:.3f} [{elapsed}<{remaining}{postfix}]"))
 
