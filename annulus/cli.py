@@ -232,6 +232,9 @@ _RUN_FLAGS = {
     "sector": (int, "simulate this many wavelengths of a 'mode M' scene (cyclic symmetry)"),
     "elements_per_wavelength": (int, "set n_theta = N M, n_r = N w from the mode M"),
     "rim": (str, "inner-rim condition: 'inner-lame', 'clamped' or 'slip'"),
+    "problem": (str, "'inner-lame' (Delta prescribed) or 'lame' (rim tensions, docs/scenes.md)"),
+    "tension_in": (float, "inner-rim tension T_in (N/m), problem lame"),
+    "tension_out": (float, "outer-rim tension T_out (N/m), problem lame"),
     "protocol": (str, "'static' (quasi-static path) or 'dynamic' (docs/dynamics.md)"),
     "density": (float, "mass density (kg/m^3), dynamic protocol"),
     "ramp_time": (float, "ramp time T of the rim (s), dynamic protocol"),
@@ -305,10 +308,10 @@ def _run(args: argparse.Namespace) -> int:
     if not args.quiet:
         from tqdm import tqdm
 
-        reached = resume[0]["steps"][-1]["delta"] if resume and resume[0]["steps"] else 0.0
-        bar = tqdm(total=scene.delta_max, initial=reached,
-                   unit="Delta", bar_format=(
-            "{l_bar}{bar}| Delta {n:.4f}/{total:.3f} [{elapsed}<{remaining}{postfix}]"))
+        name = "tau" if scene.problem == "lame" else "delta"
+        reached = resume[0]["steps"][-1][name] if resume and resume[0]["steps"] else 0.0
+        bar = tqdm(total=scene.load_max, initial=reached, unit=name, bar_format=(
+            "{l_bar}{bar}| " + name + " {n:.4f}/{total:.3f} [{elapsed}<{remaining}{postfix}]"))
 
     def progress(step, measured):
         seen.append(step)
@@ -342,13 +345,19 @@ def _run(args: argparse.Namespace) -> int:
             signal.signal(sig, handler)
     if bar is not None:
         bar.close()
-    for warning in record["warnings"]:
+    for warning in record.get("warnings", []):  # dynamic runs carry none yet
         print(f"annulus: warning: {warning}", file=sys.stderr)
     if record["status"] != "complete":
         print(f"annulus: run failed: {record['reason']} (results so far in {folder})",
               file=sys.stderr)
         return 1
     last = record["steps"][-1]
+    if scene.problem == "lame":
+        print(f"{folder}: {len(record['steps'])} steps, tau = {last['tau']:.4g}, m = {last['m']}, "
+              f"wrinkled zone to r = {last['wrinkled_extent']:.4f}, "
+              f"energy = {last['energy_total']:.4e} J (full annulus), "
+              f"wall {record['timing']['wall_s']:.1f} s")
+        return 0
     print(f"{folder}: {len(record['steps'])} steps, Delta = {last['delta']:.4g}, m = {last['m']}, "
           f"alpha_in = {last['alpha_in']:.4f}, alpha_out = {last['alpha_out']:.4f} rad, "
           f"energy = {last['energy_total']:.4e} J (full annulus), "

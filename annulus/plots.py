@@ -192,3 +192,20 @@ def dynamic_energies(steps: list[dict], path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def extent_curve(steps: list[dict], width: float, path: Path) -> None:
+    """Wrinkled-zone extent against tau, with the Lamé and tension-field predictions."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    tau = _series(steps, "tau")
+    ax.plot(tau, _series(steps, "wrinkled_extent"), "o", ms=3, label="simulated")
+    ax.plot(tau, _series(steps, "extent_lame"), "k--", label="Lamé (near threshold)")
+    ax.plot(tau, _series(steps, "extent_tension_field"), "k-", label="tension field")
+    ax.axvline(model.lame.threshold(width), color="0.6", lw=0.8)
+    ax.set(xlabel=r"$\tau = T_{in} / T_{out}$", ylabel="wrinkled-zone outer radius $L$",
+           title=f"Lamé problem, w = {width:g}")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)

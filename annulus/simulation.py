@@ -21,7 +21,8 @@ from .engine.inertia import mass_matrix
 from .observe import observables as obs
 from .observe import validity
 from .observe.measurements import deformed_points, measure, nodal_fields
-from .scenes import InnerLame, Scene
+from .observe.wrinkled_zone import measure_lame
+from .scenes import InnerLame, Scene, discretize
 from .scenes.symmetry import rotate_copies
 from .solve.continuation import PathFailure, PathOptions, PathState, Step
 from .solve.dynamics import (
@@ -186,7 +187,8 @@ def run_scene(
         return run_dynamic(scene, folder, overwrite, progress, resume)
     tic = time.perf_counter()
     folder = io.check_folder(folder, overwrite or resume is not None)
-    setup = InnerLame(scene)
+    setup = discretize(scene)
+    measure_state = measure_lame if scene.problem == "lame" else measure
     if resume is None:
         record = {"schema": io.SCHEMA, "status": "running", "reason": "",
                   "params": scene.to_dict(), "steps": [], "snaps": [], "warnings": [],
@@ -204,7 +206,7 @@ def run_scene(
             last["opened"] = True
 
     def on_step(step: Step) -> None:
-        measured = measure(setup, step.x, step.load)
+        measured = measure_state(setup, step.x, step.load)
         record["steps"].append(_step_record(step, measured, setup.copies))
         last.update(x=step.x, path=step.path)
         record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
@@ -272,9 +274,14 @@ def _figures(setup: InnerLame, x: np.ndarray, record: dict, folder: Path) -> Non
     points, triangles = full_annulus(setup, deformed_points(setup, x))
     last = record["steps"][-1]
     scene = setup.scene
-    title = f"w = {scene.w:g}, t = {scene.t:g}, $\\Delta$ = {last['delta']:.3g}, m = {last['m']}"
+    load = (f"$\\tau$ = {last['tau']:.3g}" if scene.problem == "lame"
+            else f"$\\Delta$ = {last['delta']:.3g}")
+    title = f"w = {scene.w:g}, t = {scene.t:g}, {load}, m = {last['m']}"
     plots.shape_3d(points, triangles, folder / "shape.png", title)
     plots.top_view(points, triangles, folder / "top.png", title)
+    if scene.problem == "lame":
+        plots.extent_curve(record["steps"], scene.w, folder / "extent.png")
+        return
     plots.energy_curves(record["steps"], folder / "energy.png")
     plots.slope_curves(record["steps"], setup.scene.w, folder / "slopes.png")
 
@@ -416,7 +423,7 @@ def run_dynamic(
 
     def on_static(step: Step) -> None:
         measured = {**measure(setup, step.x, step.load), "stage": "static"}
-        record["steps"].append(_step_record(step, measured))
+        record["steps"].append(_step_record(step, measured, setup.copies))
         record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
         _save_checkpoint(folder, record, step.path)
         if progress is not None:

@@ -128,3 +128,22 @@ def test_validate_lame_threshold_prints_the_documented_keys(capsys):
     assert record["tau_c_exact"] == pytest.approx(2 * 1.5**2 / (1 + 1.5**2))
     assert abs(record["rel_error"]) < 1e-3
     assert main(["validate", "lame-threshold", "--w", "-1"]) == 2
+
+
+def test_annulus_run_lame_writes_the_extent_and_refuses_delta_max(tmp_path, capsys):
+    from annulus.cli import main
+
+    scene = tmp_path / "lame.toml"
+    scene.write_text('problem = "lame"\ntension_in = 1.8\ntension_out = 1.0\nt = 1e-3\n'
+                     'imperfection = "mode 20"\namplitude = 0.1\nsector = 1\nn_r = 6\n'
+                     'n_theta = 200\nfirst_step = 0.2\nmax_step = 0.3\n')
+    out = tmp_path / "run"
+    assert main(["run", str(scene), "--out", str(out), "--quiet"]) == 0
+    record = json.loads((out / "result.json").read_text())
+    last = record["steps"][-1]
+    assert record["status"] == "complete" and last["tau"] == pytest.approx(1.8)
+    assert last["delta"] is None and record["warnings"] == []
+    assert 1.0 < last["wrinkled_extent"] < last["extent_tension_field"]
+    assert (out / "extent.png").exists() and "wrinkled zone to r" in capsys.readouterr().out
+    assert main(["run", str(scene), "--delta-max", "0.1", "--out", str(tmp_path / "x")]) == 2
+    assert "delta_max belongs to the inner-lame problem" in capsys.readouterr().err

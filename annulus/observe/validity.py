@@ -42,8 +42,11 @@ def warnings(scene: Scene, steps: list[dict]) -> list[str]:
     Returns
     -------
     list of str
+
+    The checks are those of the inner-Lamé problem's near-isometric faceted states; a
+    Lamé state is stretched by its rim tensions by design, and gets none.
     """
-    if not steps:
+    if not steps or scene.problem == "lame":
         return []
     last = steps[-1]
     out = []

@@ -43,3 +43,50 @@ def wrinkled_extent(setup, x: np.ndarray) -> float:
         return 1.0
     r0, r1, h0, h1 = radii[j - 1], radii[j], hoop[j - 1], hoop[j]
     return float(r0 + (r1 - r0) * (-h0) / (h1 - h0))
+
+
+def measure_lame(setup, x: np.ndarray, tau: float) -> dict:
+    """The observables of a Lamé state at tension ratio ``tau`` (SI units).
+
+    Returns
+    -------
+    dict
+        ``tau``; ``delta`` (None: no contraction is prescribed); ``m`` (sign changes of the
+        inner rim's height, where the wrinkles are) and ``m_fourier``; ``wrinkled_extent``
+        (:func:`wrinkled_extent`) with the predictions ``extent_lame`` and
+        ``extent_tension_field`` (:mod:`model.lame`; None below the threshold ``tau_c``);
+        ``hoop_stress`` (ring means, N/m); ``energy`` (``bending``, ``stretching`` and their
+        ``_outer`` parts, whole annulus) and ``work`` (of the rim tensions, J).
+    """
+    import model
+
+    from . import observables as obs
+    from .measurements import deformed_points, outer_fraction
+
+    scene = setup.scene
+    inner = setup.full_ring(deformed_points(setup, x), 0)
+    theta = np.linspace(0.0, 2 * np.pi, inner.shape[1], endpoint=False)
+    energies = {k: setup.copies * v for k, v in setup.problem.element_energies(x).items()}
+    share = outer_fraction(setup)
+    u, _ = setup.space.split(x)
+    predictions = {"extent_lame": None, "extent_tension_field": None}
+    if model.lame.threshold(scene.w) <= tau <= model.lame.collapse_ratio(scene.w):
+        predictions["extent_tension_field"] = float(model.lame.extent_tension_field(tau, scene.w))
+        if tau <= (1.0 + (1.0 + scene.w) ** 2) / 2.0:
+            predictions["extent_lame"] = float(model.lame.extent_lame(tau, scene.w))
+    return {
+        "tau": float(tau),
+        "delta": None,
+        "m": int(obs.sign_change_wavenumber(inner[2])),
+        "m_fourier": int(obs.fourier_wavenumber(theta, inner[2], kmax=inner.shape[1] // 3)),
+        "wrinkled_extent": wrinkled_extent(setup, x),
+        **predictions,
+        "hoop_stress": hoop_stress_profile(setup, x)[1].tolist(),
+        "energy": {
+            "bending": float(energies["bending"].sum()),
+            "stretching": float(energies["stretching"].sum()),
+            "bending_outer": float((energies["bending"] * share).sum()),
+            "stretching_outer": float((energies["stretching"] * share).sum()),
+        },
+        "work": float(setup.copies * setup.problem.membrane_load @ u),
+    }

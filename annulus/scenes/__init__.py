@@ -3,12 +3,21 @@
 - :mod:`~annulus.scenes.scene` -- the :class:`Scene` inputs and the TOML reader,
 - :mod:`~annulus.scenes.imperfections` -- stress-free reference deflections,
 - :mod:`~annulus.scenes.symmetry` -- cyclic sectors (ties across the cuts),
+- :mod:`~annulus.scenes.sheet` -- the discretized annulus every scene shares,
 - :mod:`~annulus.scenes.inner_lame` -- the inner-Lamé rim conditions and :class:`InnerLame`,
+- :mod:`~annulus.scenes.lame` -- the classical Lamé problem (rim tensions),
 - :mod:`~annulus.scenes.buckling` -- linear buckling of the flat state, ``Delta_c(m)``.
 """
 
 from .inner_lame import InnerLame
+from .lame import Lame
 from .scene import MIN_ELEMENTS_PER_WAVELENGTH, ONE_PERCENT_RESOLUTION, Scene, load_scene
 
-__all__ = ["InnerLame", "MIN_ELEMENTS_PER_WAVELENGTH", "ONE_PERCENT_RESOLUTION", "Scene",
-           "load_scene"]
+
+def discretize(scene: Scene) -> InnerLame | Lame:
+    """The discretized problem of ``scene``: :class:`Lame` or :class:`InnerLame`."""
+    return Lame(scene) if scene.problem == "lame" else InnerLame(scene)
+
+
+__all__ = ["InnerLame", "Lame", "MIN_ELEMENTS_PER_WAVELENGTH", "ONE_PERCENT_RESOLUTION",
+           "Scene", "discretize", "load_scene"]

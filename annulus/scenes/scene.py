@@ -193,6 +193,9 @@ class Scene:
                     f"tension_in / tension_out = {self.tension_in / self.tension_out:g} must be "
                     f"< 1 + w = {1.0 + self.w:g}: beyond it a bendable sheet under dead rim "
                     "loads has no equilibrium (docs/scenes.md)")
+            if self.protocol != "static":
+                raise ValueError("the dynamic protocol ramps the inner rim's Delta; the lame "
+                                 "problem runs with protocol = 'static'")
             if self.rim != "inner-lame":
                 raise ValueError("rim conditions belong to the inner-lame problem; the lame "
                                  f"problem's rims carry tensions (got rim = {self.rim!r})")
@@ -266,6 +269,11 @@ class Scene:
                 f"got {self.imperfection!r}"
             )
         return None
+
+    @property
+    def load_max(self) -> float:
+        """Where the path ends: ``delta_max``, or ``tension_in / tension_out`` (problem lame)."""
+        return self.tension_in / self.tension_out if self.problem == "lame" else self.delta_max
 
     @property
     def material(self) -> Material:
