@@ -166,6 +166,24 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _figure(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .figures import FIGURES, FULL, QUICK, FigureError, make_figure
+
+    if args.name != "all" and args.name not in FIGURES:
+        raise UsageError(f"unknown figure {args.name!r}; choose one of {', '.join(FIGURES)} "
+                         "or all")
+    try:
+        records = make_figure(args.name, Path(args.out), QUICK if args.quick else FULL)
+    except FigureError as err:
+        print(f"annulus: figure {args.name} failed: {err}", file=sys.stderr)
+        return 1
+    for r in records:
+        print(f"{args.out}/fig{r['figure']}.png, .json, .md written ({r['wall_s']:.0f} s)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``annulus`` command."""
     from .engine.material import PAPER_POISSON_RATIO, PAPER_YOUNG_MODULUS
@@ -211,6 +229,12 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--stress", action="store_true", help="the stress matrix (issue 6)")
     bench.add_argument("--out", default="bench", help="report folder")
     bench.set_defaults(handler=_bench)
+
+    figure = commands.add_parser("figure", help="make one of the paper's figures (or all)")
+    figure.add_argument("name", help="2b, 3, 4a, 4b, 4c, 5, S4, S5a, S5b or all")
+    figure.add_argument("--quick", action="store_true", help="coarse mesh, fewest samples")
+    figure.add_argument("--out", default="figures", help="output folder (runs in OUT/cases)")
+    figure.set_defaults(handler=_figure)
     return parser
 
 

@@ -1,0 +1,48 @@
+"""The paper's figures, one command each: ``annulus figure NAME [--quick] [--out DIR]``.
+
+Each module makes one figure and writes ``figNAME.png`` (the paper's layout and labels),
+``figNAME.json`` (the plotted data and a ``comparison`` list of {quantity, paper,
+this_project, note}) and ``figNAME.md`` (that table).  Simulation runs go into
+``DIR/cases/<id>/`` and are shared between figures.  See ``docs/figures.md``.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from . import fig2b, fig3, fig4a, fig4b, fig4c, fig5, figS4, figS5a, figS5b
+from .common import FULL, QUICK, SIZES, TEST, FigureError, Size
+
+#: Figure name -> module with ``make(out, size) -> dict``, in the paper's order.
+FIGURES = {"2b": fig2b, "3": fig3, "4a": fig4a, "4b": fig4b, "4c": fig4c, "5": fig5,
+           "S4": figS4, "S5a": figS5a, "S5b": figS5b}
+
+__all__ = ["FIGURES", "FULL", "QUICK", "SIZES", "TEST", "FigureError", "Size", "make_figure"]
+
+
+def make_figure(name: str, out: Path, size: Size = FULL) -> list[dict]:
+    """Make figure ``name`` (or every figure for ``"all"``) into ``out``.
+
+    Returns
+    -------
+    list of dict
+        The JSON record of each figure made, with its ``wall_s``.
+
+    Raises
+    ------
+    ValueError
+        Unknown figure name.
+    FigureError
+        A run failed or a fit is impossible; earlier runs stay in ``out/cases``.
+    """
+    names = list(FIGURES) if name == "all" else [name]
+    unknown = [n for n in names if n not in FIGURES]
+    if unknown:
+        raise ValueError(f"unknown figure {name!r}; choose one of {', '.join(FIGURES)} or all")
+    records = []
+    for n in names:
+        tic = time.perf_counter()
+        record = FIGURES[n].make(Path(out), size)
+        records.append({**record, "wall_s": time.perf_counter() - tic})
+    return records

@@ -1,0 +1,296 @@
+"""What every figure shares: run sizes, the runs themselves, fits and the three output files.
+
+A figure module builds its data from model predictions and simulation runs, draws one
+matplotlib figure in the paper's layout and hands both, with its ``comparison`` rows, to
+:func:`write_outputs`.  Simulation cases are scene dictionaries run by :func:`run_cases`,
+each in its own folder ``OUT/cases/<id>/`` whose id is a hash of the full scene, so figures
+that share a case (Fig. 4b, 4c, 5, S5b use the same samples) compute it once and a rerun
+computes nothing.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+import model
+
+from .. import io
+from ..scenes import ONE_PERCENT_RESOLUTION, InnerLame, Scene
+from ..scenes.symmetry import rotate_copies
+
+
+class FigureError(RuntimeError):
+    """A figure cannot be made (a run failed, a fit has too few points); nothing is written."""
+
+
+@dataclass(frozen=True)
+class Size:
+    """How finely a figure is computed.
+
+    Attributes
+    ----------
+    name : str
+        ``full``, ``quick`` or ``test``.
+    elements_per_wavelength : int
+        Mesh resolution of every run (``n_theta = N m``, ``n_r = N w``).
+    max_step : float
+        Largest contraction increment of the path.
+    samples : int
+        How many of Fig. 4b's samples are run (the first ones of its list).
+    amplitudes : tuple of float
+        Imperfection amplitudes (units of t) of Fig. 5's amplitude series.
+    """
+
+    name: str
+    elements_per_wavelength: int
+    max_step: float
+    samples: int
+    amplitudes: tuple[float, ...]
+
+
+#: The 1 %-accurate mesh (docs/performance.md) and the paper's sample counts.
+FULL = Size("full", ONE_PERCENT_RESOLUTION, 0.02, 16, (5.0, 1.0, 0.2, 0.05))
+#: ``--quick``: a coarse mesh (8 per wavelength) and the smallest honest sample counts.
+QUICK = Size("quick", 8, 0.03, 5, (5.0, 1.0, 0.2))
+#: The tests' size: the coarsest mesh a scene accepts and two amplitudes.
+TEST = Size("test", 6, 0.05, 5, (5.0, 1.0))
+SIZES = {s.name: s for s in (FULL, QUICK, TEST)}
+
+
+def sample_scene(w: float, t: float, m: int, size: Size, amplitude: float = 5.0) -> dict:
+    """A one-wavelength sector of a ``mode m`` scene at ``size``'s mesh (the paper's Δ = 0.267).
+
+    The quasi-static path keeps the wavenumber of the imposed imperfection, so the paper's
+    ``m`` is imposed; one wavelength with cyclic ties is the explicitly periodic state the
+    paper promotes with its periodic initial perturbation (Sec. "Comparing simulated ...").
+    """
+    return {"w": w, "t": t, "imperfection": f"mode {m}", "amplitude": amplitude, "sector": 1,
+            "elements_per_wavelength": size.elements_per_wavelength,
+            "max_step": size.max_step}
+
+
+def case_id(scene: dict) -> str:
+    """Content hash of the full scene (defaults filled in)."""
+    text = json.dumps(Scene(**scene).to_dict(), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def run_cases(cases: list[dict], out: Path) -> list[dict]:
+    """Run every scene of ``cases`` (reusing completed runs) and return their records.
+
+    Returns
+    -------
+    list of dict
+        The final ``result.json`` of each case, in order, with its ``folder`` added.
+
+    Raises
+    ------
+    FigureError
+        If a case does not complete; the runs already done stay in ``OUT/cases/``.
+    """
+    from ..simulation import load_checkpoint, run_scene
+
+    records = []
+    for scene in cases:
+        folder = Path(out) / "cases" / case_id(scene)
+        done = folder / "result.json"
+        record = json.loads(done.read_text()) if done.exists() else {}
+        if record.get("status") in ("running", "interrupted"):
+            # An interrupted case continues from its checkpoint: nothing computed is lost.
+            record = run_scene(Scene(**scene), folder, resume=load_checkpoint(folder))
+        elif record.get("status") != "complete":
+            record = run_scene(Scene(**scene), folder, overwrite=True)
+        if record["status"] != "complete":
+            raise FigureError(f"the run of {scene} ended {record['status']}: {record['reason']} "
+                              f"(folder {folder})")
+        records.append({**record, "folder": str(folder)})
+    return records
+
+
+def final_state(record: dict) -> tuple[InnerLame, np.ndarray]:
+    """The discretized scene and final state vector of a completed run."""
+    setup = InnerLame(Scene(**{k: tuple(v) if k == "mode_band" else v
+                               for k, v in record["params"].items()}))
+    with np.load(Path(record["folder"]) / "final.npz") as data:
+        return setup, data["x"]
+
+
+def full_annulus(setup: InnerLame, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A sector's nodal field ``(k, n)`` and triangles completed to the full annulus by rotation."""
+    n = points.shape[1]
+    full = rotate_copies(points, setup.copies)
+    triangles = np.hstack([setup.mesh.t + k * n for k in range(setup.copies)])
+    return full, triangles
+
+
+def line_fit(x: np.ndarray, y: np.ndarray) -> dict:
+    """Least-squares line ``y = slope x + intercept`` with the standard errors of both."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if x.size < 3:
+        raise FigureError(f"a line fit needs at least 3 points, got {x.size}")
+    from scipy.stats import linregress
+
+    fit = linregress(x, y)
+    return {"slope": float(fit.slope), "slope_err": float(fit.stderr),
+            "intercept": float(fit.intercept), "intercept_err": float(fit.intercept_stderr),
+            "n": int(x.size)}
+
+
+def degrees(rad: float) -> float:
+    """Radians to degrees (for tables and plots only)."""
+    return float(np.degrees(rad))
+
+
+def row(quantity: str, paper, ours, note: str) -> dict:
+    """One comparison row: the paper's value, this project's, and what explains the difference."""
+    return {"quantity": quantity, "paper": paper, "this_project": ours, "note": note}
+
+
+def _cell(value) -> str:
+    if isinstance(value, float):
+        return "–" if math.isnan(value) else f"{value:.4g}"
+    return str(value)
+
+
+def markdown_table(comparison: list[dict]) -> str:
+    """The comparison rows as a markdown table."""
+    lines = ["| quantity | paper | this project | note |", "|---|---|---|---|"]
+    lines += [f"| {r['quantity']} | {_cell(r['paper'])} | {_cell(r['this_project'])} | "
+              f"{r['note']} |" for r in comparison]
+    return "\n".join(lines) + "\n"
+
+
+def pyplot():
+    """matplotlib's pyplot on the Agg backend (imported here: no side effect at import)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def write_outputs(out: Path, name: str, title: str, fig, data: dict,
+                  comparison: list[dict], size: Size) -> dict:
+    """Write ``fig<name>.png``, ``.json`` (data and comparison) and ``.md`` into ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out / f"fig{name}.png", dpi=120)
+    pyplot().close(fig)
+    record = {"figure": name, "title": title, "size": size.name,
+              "elements_per_wavelength": size.elements_per_wavelength,
+              **data, "comparison": comparison}
+    io.write_json(out / f"fig{name}.json", record)
+    text = (f"# Fig. {name}: {title}\n\nSize `{size.name}` "
+            f"({size.elements_per_wavelength} elements per wavelength). Data: `fig{name}.json`.\n\n"
+            + markdown_table(comparison))
+    (out / f"fig{name}.md").write_text(text)
+    return record
+
+
+def flat_layout(w: float, m: int) -> dict:
+    """The flat cone-triangle layout (Fig. 2b, SI Fig. 4) as polygons, for any ``m >= 2``.
+
+    The :math:`2m` triangles stand on the sides of the regular :math:`2m`-gon inscribed in the
+    unit circle, height ``w``; the sector between two neighbours has its vertex at the shared
+    polygon vertex, radius :math:`R_f` and angle
+    :math:`\\phi_f = \\pi/m + 2\\arctan(h/2w)` (:class:`model.FlatGeometry`).  Unlike
+    :func:`model.flat_geometry` it also draws ``m < m_min(w)``, where :math:`\\phi_f > \\pi`
+    and the construction fails (SI Fig. 4, right).
+    """
+    half = np.pi / (2 * m)
+    h = 2 * np.sin(half)
+    phi_f = np.pi / m + 2 * np.arctan2(h, 2 * w)
+    r_f = np.hypot(w, h / 2)
+    corners = np.pi / m * np.arange(2 * m)
+    vertex = np.stack([np.cos(corners), np.sin(corners)], axis=1)
+    triangles, sectors = [], []
+    for k in range(2 * m):
+        a, b = vertex[k], vertex[(k + 1) % (2 * m)]
+        mid = 0.5 * (a + b)
+        apex = mid + w * mid / np.linalg.norm(mid)
+        triangles.append(np.array([a, b, apex]))
+    for k in range(2 * m):
+        v = vertex[k]
+        start = np.arctan2(*(triangles[k - 1][2] - v)[::-1])
+        arc = start + np.linspace(0.0, phi_f, 40)
+        sectors.append(np.vstack([v, v + r_f * np.stack([np.cos(arc), np.sin(arc)], axis=1)]))
+    return {"triangles": triangles, "sectors": sectors, "phi_f": float(phi_f),
+            "R_f": float(r_f), "S": float(r_f * phi_f), "m_min": model.m_min(w)}
+
+
+def draw_flat_layout(ax, w: float, m: int) -> dict:
+    """Draw :func:`flat_layout` on ``ax`` (triangles coloured, sectors white) and return it."""
+    from matplotlib.collections import PolyCollection
+
+    layout = flat_layout(w, m)
+    ax.add_collection(PolyCollection(layout["sectors"], facecolors="white",
+                                     edgecolors="0.4", linewidths=0.6, alpha=0.6))
+    colours = pyplot().get_cmap("tab20")(np.arange(2 * m) % 20)
+    ax.add_collection(PolyCollection(layout["triangles"], facecolors=colours,
+                                     edgecolors="k", linewidths=0.6))
+    theta = np.linspace(0, 2 * np.pi, 400)
+    ax.plot(np.cos(theta), np.sin(theta), "k:", lw=0.7)
+    ax.plot((1 + w) * np.cos(theta), (1 + w) * np.sin(theta), "k--", lw=0.7)
+    lim = 1.05 * (1 + max(w, layout["R_f"]))
+    ax.set(xlim=(-lim, lim), ylim=(-lim, lim), aspect="equal", xticks=[], yticks=[])
+    return layout
+
+
+class ModelOnSheet:
+    """The cone-triangle surface read at material points of the flat sheet.
+
+    The model maps its flat layout isometrically onto the 3-D surface, so every material
+    point ``X`` of the annulus inside the layout has a model height and a label (triangle or
+    cone).  :meth:`heights` reads them with the model rotated by ``phi`` about the axis.
+    """
+
+    def __init__(self, delta: float, w: float, m: int, resolution: int = 12) -> None:
+        from matplotlib.tri import LinearTriInterpolator, Triangulation
+
+        self.surface = model.surface(delta, w, m, resolution=resolution)
+        flat = self.surface.flat_points
+        self._tri = Triangulation(flat[:, 0], flat[:, 1], self.surface.triangles)
+        self._z = LinearTriInterpolator(self._tri, self.surface.points[:, 2])
+        self._finder = self._tri.get_trifinder()
+        self.m = m
+
+    def heights(self, X: np.ndarray, phi: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """Model height (NaN outside the layout) and label (-1 outside) at points ``X`` (2, n)."""
+        c, s = np.cos(-phi), np.sin(-phi)
+        x, y = c * X[0] - s * X[1], s * X[0] + c * X[1]
+        z = np.ma.filled(self._z(x, y), np.nan)
+        cell = self._finder(x, y)
+        label = np.where(cell >= 0, self.surface.labels[np.maximum(cell, 0)], -1)
+        return np.asarray(z, float), label
+
+    def best_rotation(self, X: np.ndarray, z: np.ndarray) -> dict:
+        """Rotation ``phi`` (one wavelength 2π/m searched) minimizing the RMS height difference.
+
+        Both height fields are taken relative to their mean over the compared points (the
+        sheet's rim may slide along the cylinder axis; the model's height origin is its own).
+        """
+        from scipy.optimize import minimize_scalar
+
+        def rms(phi: float) -> float:
+            zm, _ = self.heights(X, phi)
+            ok = np.isfinite(zm)
+            diff = (zm[ok] - zm[ok].mean()) - (z[ok] - z[ok].mean())
+            return float(np.sqrt(np.mean(diff**2)))
+
+        period = 2 * np.pi / self.m
+        grid = np.linspace(0.0, period, 97)[:-1]
+        values = [rms(p) for p in grid]
+        k = int(np.argmin(values))
+        step = grid[1] - grid[0]
+        best = minimize_scalar(rms, bounds=(grid[k] - step, grid[k] + step), method="bounded")
+        zm, _ = self.heights(X, best.x)
+        ok = np.isfinite(zm)
+        return {"phi": float(best.x % period), "rms": float(best.fun),
+                "covered": float(ok.mean()), "rms_height": float(np.std(z[ok]))}

@@ -1,0 +1,105 @@
+"""Fig. 4b: residual hoop strain at the outer rim against m²t²/(1+w)² (Eq. bendingStrain).
+
+Samples span the paper's (t, w) grid (Methods) with m in 7..35.  The paper's runs kept the
+m that appeared spontaneously; the quasi-static path here keeps the imposed mode, so each
+sample imposes its m (listed in :data:`SAMPLES`, chosen so m grows as t falls, like the
+spontaneous one).  Two strain measures are reported: the FvK hoop strain of the outermost
+element ring (what the FvK energy sees) and the 3-D bond-length change of the node ring just
+inside the rim, which is the paper's measure ("change in azimuthal bond lengths along a
+material circle slightly inside r = 1 + w").
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .common import Size, line_fit, pyplot, row, run_cases, sample_scene, write_outputs
+
+#: (w, t, m); the first five are the ``--quick`` set.  They include the samples of
+#: Fig. 4a (0.33, 2.67e-4, 25), 4c's profiles (1, 6.67e-4, 25) and (0.33, 2.67e-3, 7),
+#: Fig. 5 (1, 6.67e-4, 25), S5b (0.33, 1.33e-3, 10) and Fig. 3 (1.67, 1.33e-3, 20).
+SAMPLES = (
+    (0.33, 1.33e-3, 10), (0.33, 2.67e-3, 7), (0.67, 1.33e-3, 14), (1.0, 6.67e-4, 25),
+    (1.67, 1.33e-3, 20),
+    (0.33, 6.67e-4, 15), (0.33, 2.67e-4, 25), (0.67, 2.67e-3, 10), (0.67, 6.67e-4, 20),
+    (0.67, 2.67e-4, 30), (1.0, 2.67e-3, 12), (1.0, 1.33e-3, 18), (1.0, 2.67e-4, 35),
+    (1.67, 2.67e-3, 14), (1.67, 6.67e-4, 28), (1.67, 1.33e-4, 35),
+)
+PAPER_PREFACTOR = 0.24
+MEASURES = {"fvk": "strain_theta_outer", "bond": "bond_strain_theta_outer"}
+
+
+def cases(size: Size) -> list[dict]:
+    """The scenes of the first ``size.samples`` samples."""
+    return [sample_scene(w, t, m, size) for w, t, m in SAMPLES[: size.samples]]
+
+
+def _fit(x: np.ndarray, y: np.ndarray) -> dict:
+    """log-log line (slope, error) and the slope-1 prefactor exp(mean log(y/x)) (error)."""
+    loglog = line_fit(np.log(x), np.log(y))
+    log_ratio = np.log(y / x)
+    prefactor = float(np.exp(log_ratio.mean()))
+    err = float(prefactor * log_ratio.std(ddof=1) / np.sqrt(x.size))
+    return {"slope": loglog["slope"], "slope_err": loglog["slope_err"],
+            "prefactor": prefactor, "prefactor_err": err,
+            "prefactor_free_slope": float(np.exp(loglog["intercept"]))}
+
+
+def make(out: Path, size: Size) -> dict:
+    """Run the samples and draw Fig. 4b into ``out``."""
+    records = run_cases(cases(size), out)
+    samples = []
+    for record in records:
+        p, last = record["params"], record["steps"][-1]
+        samples.append({"w": p["w"], "t": p["t"], "m": last["m"],
+                        "m_imposed": int(p["imperfection"].split()[1]),
+                        "delta": last["delta"],
+                        "x": (last["m"] * p["t"] / (1 + p["w"])) ** 2,
+                        "y": abs(last["bond_strain_theta_outer"]),
+                        "y_fvk": abs(last["strain_theta_outer"]),
+                        "sign_bond": float(np.sign(last["bond_strain_theta_outer"])),
+                        "sign_fvk": float(np.sign(last["strain_theta_outer"])),
+                        "folder": record["folder"]})
+    x = np.array([s["x"] for s in samples])
+    fits = {"bond": _fit(x, np.array([s["y"] for s in samples])),
+            "fvk": _fit(x, np.array([s["y_fvk"] for s in samples]))}
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5.5, 4.5))
+    xs = np.geomspace(x.min() / 1.5, x.max() * 1.5, 20)
+    for key, marker, label in (("y", "o", "bond length (paper's measure)"),
+                               ("y_fvk", "s", "FvK hoop strain")):
+        fit = fits["bond" if key == "y" else "fvk"]
+        (dots,) = ax.loglog(x, [s[key] for s in samples], marker, mfc="none", label=label)
+        ax.loglog(xs, fit["prefactor"] * xs, "-", color=dots.get_color(), lw=0.8,
+                  label=f"  slope-1 fit: {fit['prefactor']:.3g} x (free slope "
+                        f"{fit['slope']:.2f} ± {fit['slope_err']:.2f})")
+    ax.loglog(xs, PAPER_PREFACTOR * xs, "k-", lw=1.5, label="paper: 0.24 x")
+    ax.set_xlabel(r"$m^2 t^2/(1+w)^2$")
+    ax.set_ylabel(r"$|\epsilon_{\theta\theta}^{\rm resid}|$")
+    ax.set_title(f"Residual hoop strain at the outer rim, Δ = {samples[0]['delta']:.3g}")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    bond, fvk = fits["bond"], fits["fvk"]
+    positive = sum(s["sign_bond"] > 0 for s in samples)
+    comparison = [
+        row("slope (bond length)", 1.0, f"{bond['slope']:.3g} ± {bond['slope_err']:.2g}",
+            "log-log least squares over all samples"),
+        row("prefactor (bond length)", PAPER_PREFACTOR,
+            f"{bond['prefactor']:.3g} ± {bond['prefactor_err']:.2g}",
+            f"slope fixed to 1; {positive} of {len(samples)} bond strains are positive "
+            "(stretched), against the paper's compressed rim: FvK keeps only the leading "
+            "in-plane terms, so a 3-D bond length is not what it holds small"),
+        row("slope (FvK hoop strain)", 1.0, f"{fvk['slope']:.3g} ± {fvk['slope_err']:.2g}",
+            "the strain the FvK energy sees"),
+        row("prefactor (FvK hoop strain)", PAPER_PREFACTOR,
+            f"{fvk['prefactor']:.3g} ± {fvk['prefactor_err']:.2g}",
+            f"ratio to the paper {fvk['prefactor'] / PAPER_PREFACTOR:.2f}; m imposed, "
+            "one-wavelength sector"),
+        row("samples", "not stated", len(samples), "paper's (t, w) grid, m in 7..35"),
+    ]
+    data = {"samples": samples, "fit": fits["bond"], "fit_fvk": fits["fvk"],
+            "paper_measure": "bond", "y": "|bond-length hoop strain|, y_fvk: |FvK hoop strain|"}
+    return write_outputs(out, "4b", "residual hoop strain against m²t²/(1+w)²", fig, data,
+                         comparison, size)

@@ -1,0 +1,114 @@
+"""SI Fig. 5b: hoop strain around the mid circle over one wavelength, with the height profile.
+
+Sample w = 0.33, t = 1.33e-3, m = 10 at Δ = 0.267 (mode 10 imposed; the one-wavelength
+sector shows one trough and one peak, as the paper's panel does).  Red: the FvK hoop strain
+of each element of the ring just outside the mid circle, against its reference angle θ; red
+dashed: the 3-D bond-length change of the mid circle's node ring.  Blue: the height of the
+mid circle.  Vertical lines: cone-triangle boundaries of the model on the mid circle, placed
+by the best rotation of the model's mid-circle heights onto the simulated ones.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..observe.measurements import deformed_points, element_rings
+from .common import (
+    ModelOnSheet,
+    Size,
+    final_state,
+    pyplot,
+    row,
+    run_cases,
+    sample_scene,
+    write_outputs,
+)
+
+W, T, M = 0.33, 1.33e-3, 10
+
+
+def element_hoop_strain(setup, x: np.ndarray) -> np.ndarray:
+    """Area-weighted mean FvK hoop strain of every element."""
+    eps = setup.problem.fields(x).eps
+    dx = setup.space.bending_basis.dx
+    centroid = setup.mesh.p[:, setup.mesh.t].mean(axis=1)
+    theta = np.arctan2(centroid[1], centroid[0])
+    e = np.array([-np.sin(theta), np.cos(theta)])
+    hoop = np.einsum("ie,ije...,je->e...", e, eps, e)
+    return (hoop * dx).sum(axis=1) / dx.sum(axis=1)
+
+
+def make(out: Path, size: Size) -> dict:
+    """Run (or reuse) the sample and draw SI Fig. 5b into ``out``."""
+    (record,) = run_cases([sample_scene(W, T, M, size)], out)
+    last = record["steps"][-1]
+    setup, x = final_state(record)
+    j = setup.scene.n_r // 2
+    nodes = setup.ring(j)
+    X = setup.mesh.p[:, nodes]
+    P = deformed_points(setup, x)[:, nodes]
+    theta_nodes = np.mod(np.arctan2(X[1], X[0]), 2 * np.pi)
+    order = np.argsort(theta_nodes)
+    theta_nodes, X, P = theta_nodes[order], X[:, order], P[:, order]
+    # Bonds of the open sector ring (the closing bond crosses the cut).
+    bond = (np.linalg.norm(np.diff(P, axis=1), axis=0)
+            / np.linalg.norm(np.diff(X, axis=1), axis=0) - 1.0)
+    theta_bond = 0.5 * (theta_nodes[1:] + theta_nodes[:-1])
+    ring = element_rings(setup) == j
+    centroid = setup.mesh.p[:, setup.mesh.t[:, ring]].mean(axis=1)
+    theta_el = np.mod(np.arctan2(centroid[1], centroid[0]), 2 * np.pi)
+    hoop = element_hoop_strain(setup, x)[ring]
+    k = np.argsort(theta_el)
+    theta_el, hoop = theta_el[k], hoop[k]
+    on_sheet = ModelOnSheet(last["delta"], W, last["m"])
+    dense = np.linspace(0.0, 2 * np.pi / M, 721)
+    r_mid = 1 + W / 2
+    circle = r_mid * np.stack([np.cos(dense), np.sin(dense)])
+    z_dense = np.interp(dense, theta_nodes, P[2], period=2 * np.pi / M)
+    fit = on_sheet.best_rotation(circle, z_dense)
+    _, label = on_sheet.heights(circle, fit["phi"])
+    change = np.flatnonzero((label[1:] != label[:-1]) & (label[1:] >= 0) & (label[:-1] >= 0))
+    boundaries = (0.5 * (dense[change] + dense[change + 1])).tolist()
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    ax.plot(np.degrees(theta_el), hoop, "-", color="C3", lw=1.2, label="FvK hoop strain")
+    ax.plot(np.degrees(theta_bond), bond - bond.mean(), "--", color="C3", lw=0.8,
+            label=f"bond length − mean ({bond.mean():.2e})")
+    for b in boundaries:
+        ax.axvline(np.degrees(b), color="k", lw=1)
+    ax.set(xlabel="reference angle θ (deg)", ylabel=r"$\epsilon_{\theta\theta}$")
+    ax.legend(fontsize=8, loc="upper left")
+    twin = ax.twinx()
+    # Close the wavelength: the node on the second cut is the first node's image.
+    twin.plot(np.degrees(np.r_[theta_nodes, 2 * np.pi / M]), np.r_[P[2], P[2][0]], color="C0",
+              alpha=0.5, lw=2)
+    twin.set_ylabel("height (m)", color="C0")
+    ax.set_title(f"mid circle, w = {W:g}, t = {T:g}, m = {last['m']}, Δ = {last['delta']:.3g}")
+    fig.tight_layout()
+    # Element-to-element oscillation: the paper sees a period of two elements near crests.
+    zigzag = float(np.abs(np.diff(hoop, 2)).max() / max(np.ptp(hoop), 1e-300))
+    comparison = [
+        row("mean FvK hoop strain on the mid circle", "compressive, bending-strain sized",
+            float(hoop.mean()), "area weights equal within the ring"),
+        row("strain extrema", "at peaks and troughs",
+            f"max at θ = {np.degrees(theta_el[np.argmax(hoop)]):.1f}°, min at "
+            f"{np.degrees(theta_el[np.argmin(hoop)]):.1f}°",
+            f"height crest at {np.degrees(theta_nodes[np.argmax(P[2])]):.1f}°, trough at "
+            f"{np.degrees(theta_nodes[np.argmin(P[2])]):.1f}°"),
+        row("two-element oscillation (max |second difference| / range)", "strong near extrema",
+            zigzag, "Morley + P3 membrane; the paper's S4R shells oscillate"),
+        row("cone-triangle boundaries per wavelength", "4 (two triangles, two cones; two drawn)",
+            len(boundaries),
+            f"model rotated by {fit['phi']:.4f} rad (RMS height difference {fit['rms']:.2e})"),
+        row("mean bond-length strain", "not given", float(bond.mean()),
+            "3-D length change of the mid node ring, for comparison with the FvK mean"),
+    ]
+    data = {"w": W, "t": T, "m": last["m"], "delta": last["delta"],
+            "theta_element": theta_el.tolist(), "hoop_strain": hoop.tolist(),
+            "theta_bond": theta_bond.tolist(), "bond_strain": bond.tolist(),
+            "theta_node": theta_nodes.tolist(), "height": P[2].tolist(),
+            "boundaries": boundaries, "rotation": fit, "folder": record["folder"]}
+    return write_outputs(out, "S5b", "hoop strain around the mid circle", fig, data,
+                         comparison, size)
