@@ -166,19 +166,52 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .sweep import load_spec, run_sweep
+
+    if args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    out = Path(args.out if args.out is not None else Path("sweeps") / Path(args.spec).stem)
+    try:
+        cases = load_spec(args.spec)
+        rows = run_sweep(cases, out, workers=args.workers, scheduler=args.scheduler,
+                         quiet=args.quiet)
+    except (ValueError, OSError) as err:
+        raise UsageError(str(err)) from None
+    except KeyboardInterrupt:
+        print(f"annulus: interrupted; finished cases are in {out}/catalog.csv; rerun the same "
+              "command to continue", file=sys.stderr)
+        return 130
+    failed = [r for r in rows if r["status"] != "complete"]
+    print(f"{out}/catalog.csv: {len(rows)} cases, {len(rows) - len(failed)} complete, "
+          f"{len(failed)} failed")
+    for row in failed:
+        print(f"annulus: case {row['id']} failed: {row['reason']}", file=sys.stderr)
+    return 1 if failed else 0
+
+
 def _figure(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .figures import FIGURES, FULL, QUICK, FigureError, make_figure
 
+    if args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
     if args.name != "all" and args.name not in FIGURES:
         raise UsageError(f"unknown figure {args.name!r}; choose one of {', '.join(FIGURES)} "
                          "or all")
     try:
-        records = make_figure(args.name, Path(args.out), QUICK if args.quick else FULL)
+        records = make_figure(args.name, Path(args.out), QUICK if args.quick else FULL,
+                              workers=args.workers, scheduler=args.scheduler)
+    except (ValueError, OSError) as err:
+        raise UsageError(str(err)) from None
     except FigureError as err:
         print(f"annulus: figure {args.name} failed: {err}", file=sys.stderr)
         return 1
+    if records:
+        print(f"runs: {records[0]['runs_wall_s']:.0f} s ({args.out}/catalog.csv)")
     for r in records:
         print(f"{args.out}/fig{r['figure']}.png, .json, .md written ({r['wall_s']:.0f} s)")
     return 0
@@ -224,6 +257,15 @@ def build_parser() -> argparse.ArgumentParser:
                      help="continue an interrupted run from its last accepted step")
     run.set_defaults(handler=_run)
 
+    sweep = commands.add_parser("sweep", help="run a parameter sweep of scenes on Dask")
+    sweep.add_argument("spec", help="sweep spec (TOML: [base], [grid], [[case]])")
+    sweep.add_argument("--workers", type=int, default=2, help="local worker processes")
+    sweep.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="use a running Dask scheduler (tcp://host:8786) instead")
+    sweep.add_argument("--out", default=None, help="sweep folder (default: sweeps/<spec name>)")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.set_defaults(handler=_sweep)
+
     bench = commands.add_parser("bench", help="benchmarks: run time against error")
     bench.add_argument("--quick", action="store_true", help="small cases (under 5 minutes)")
     bench.add_argument("--stress", action="store_true", help="the stress matrix (issue 6)")
@@ -234,6 +276,9 @@ def build_parser() -> argparse.ArgumentParser:
     figure.add_argument("name", help="2b, 3, 4a, 4b, 4c, 5, S4, S5a, S5b or all")
     figure.add_argument("--quick", action="store_true", help="coarse mesh, fewest samples")
     figure.add_argument("--out", default="figures", help="output folder (runs in OUT/cases)")
+    figure.add_argument("--workers", type=int, default=2, help="local Dask worker processes")
+    figure.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="address of a running Dask scheduler to use instead")
     figure.set_defaults(handler=_figure)
     return parser
 

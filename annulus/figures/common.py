@@ -3,14 +3,13 @@
 A figure module builds its data from model predictions and simulation runs, draws one
 matplotlib figure in the paper's layout and hands both, with its ``comparison`` rows, to
 :func:`write_outputs`.  Simulation cases are scene dictionaries run by :func:`run_cases`,
-each in its own folder ``OUT/cases/<id>/`` whose id is a hash of the full scene, so figures
-that share a case (Fig. 4b, 4c, 5, S5b use the same samples) compute it once and a rerun
-computes nothing.
+each in its own folder ``OUT/cases/<id>/`` whose id is a hash of the full scene
+(:mod:`annulus.sweep`), so figures that share a case (Fig. 4b, 4c, 5, S5b use the same
+samples) compute it once and a rerun computes nothing.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 from dataclasses import dataclass
@@ -75,14 +74,12 @@ def sample_scene(w: float, t: float, m: int, size: Size, amplitude: float = 5.0)
             "max_step": size.max_step}
 
 
-def case_id(scene: dict) -> str:
-    """Content hash of the full scene (defaults filled in)."""
-    text = json.dumps(Scene(**scene).to_dict(), sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:12]
+def run_cases(cases: list[dict], out: Path, workers: int = 2,
+              scheduler: str | None = None) -> list[dict]:
+    """Run every scene of ``cases`` with :func:`annulus.sweep.run_sweep` and return their records.
 
-
-def run_cases(cases: list[dict], out: Path) -> list[dict]:
-    """Run every scene of ``cases`` (reusing completed runs) and return their records.
+    The sweep folder is ``out`` itself: runs land in ``out/cases/<id>/`` (reused when
+    complete, resumed when interrupted) and ``out/catalog.csv`` lists the cases of this call.
 
     Returns
     -------
@@ -92,25 +89,17 @@ def run_cases(cases: list[dict], out: Path) -> list[dict]:
     Raises
     ------
     FigureError
-        If a case does not complete; the runs already done stay in ``OUT/cases/``.
+        If a case does not complete; the runs already done stay in ``out/cases/``.
     """
-    from ..simulation import load_checkpoint, run_scene
+    from ..sweep import run_sweep
 
-    records = []
-    for scene in cases:
-        folder = Path(out) / "cases" / case_id(scene)
-        done = folder / "result.json"
-        record = json.loads(done.read_text()) if done.exists() else {}
-        if record.get("status") in ("running", "interrupted"):
-            # An interrupted case continues from its checkpoint: nothing computed is lost.
-            record = run_scene(Scene(**scene), folder, resume=load_checkpoint(folder))
-        elif record.get("status") != "complete":
-            record = run_scene(Scene(**scene), folder, overwrite=True)
-        if record["status"] != "complete":
-            raise FigureError(f"the run of {scene} ended {record['status']}: {record['reason']} "
-                              f"(folder {folder})")
-        records.append({**record, "folder": str(folder)})
-    return records
+    rows = run_sweep(cases, Path(out), workers=workers, scheduler=scheduler)
+    failed = [r for r in rows if r["status"] != "complete"]
+    if failed:
+        raise FigureError(f"{len(failed)} of {len(rows)} runs failed, first {failed[0]['id']}: "
+                          f"{failed[0]['reason']} (folder {failed[0]['folder']})")
+    return [{**json.loads((Path(r["folder"]) / "result.json").read_text()), "folder": r["folder"]}
+            for r in rows]
 
 
 def final_state(record: dict) -> tuple[InnerLame, np.ndarray]:

@@ -17,6 +17,11 @@ from .common import Size, degrees, draw_flat_layout, pyplot, row, write_outputs
 W, M = 1.0, 6
 
 
+def cases(size: Size) -> list[dict]:
+    """No runs: the figure is analytic."""
+    return []
+
+
 def make(out: Path, size: Size) -> dict:
     """Draw Fig. 2b into ``out`` (``size`` is unused: the figure is analytic)."""
     plt = pyplot()

@@ -31,9 +31,14 @@ W, T, M = 1.67, 1.33e-3, 20
 BLUE, RED = "#4a78c2", "#d2553f"
 
 
+def cases(size: Size) -> list[dict]:
+    """The figure's one run."""
+    return [sample_scene(W, T, M, size)]
+
+
 def make(out: Path, size: Size) -> dict:
     """Run (or reuse) the sample and draw Fig. 3 into ``out``."""
-    (record,) = run_cases([sample_scene(W, T, M, size)], out)
+    (record,) = run_cases(cases(size), out)
     last = record["steps"][-1]
     setup, x = final_state(record)
     on_sheet = ModelOnSheet(last["delta"], W, last["m"])

@@ -16,9 +16,14 @@ from .common import Size, pyplot, row, run_cases, sample_scene, write_outputs
 W, T, M = 0.33, 2.67e-4, 25
 
 
+def cases(size: Size) -> list[dict]:
+    """The figure's one run."""
+    return [sample_scene(W, T, M, size)]
+
+
 def make(out: Path, size: Size) -> dict:
     """Run (or reuse) the sample and draw Fig. 4a into ``out``."""
-    (record,) = run_cases([sample_scene(W, T, M, size)], out)
+    (record,) = run_cases(cases(size), out)
     steps = [s for s in record["steps"] if s["delta"] > 0]
     d = np.array([s["delta"] for s in steps])
     strain = np.array([s["radial_strain"] for s in steps])

@@ -24,9 +24,14 @@ MARKERS = {0.33: "o", 0.67: "s", 1.0: "D", 1.67: "^"}
 EXAMPLES = ((1.0, 25), (0.33, 7))
 
 
+def cases(size: Size) -> list[dict]:
+    """Fig. 4b's samples."""
+    return fig4b.cases(size)
+
+
 def make(out: Path, size: Size) -> dict:
     """Run (or reuse) Fig. 4b's samples and draw Fig. 4c into ``out``."""
-    records = run_cases(fig4b.cases(size), out)
+    records = run_cases(cases(size), out)
     series = []
     for record in records:
         p = record["params"]

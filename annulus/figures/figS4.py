@@ -13,6 +13,11 @@ W = 0.2
 CASES = (4, 2)
 
 
+def cases(size: Size) -> list[dict]:
+    """No runs: the figure is analytic."""
+    return []
+
+
 def make(out: Path, size: Size) -> dict:
     """Draw SI Fig. 4 into ``out`` (``size`` is unused: the figure is analytic)."""
     plt = pyplot()

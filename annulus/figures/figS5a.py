@@ -22,11 +22,15 @@ from .common import Size, pyplot, row, run_cases, write_outputs
 PAPER_MIDDLE_RATIO = 0.6
 
 
+def cases(size: Size) -> list[dict]:
+    """Fig. 5's run at its smallest imperfection amplitude."""
+    return [fig5.cases(size)[size.amplitudes.index(min(size.amplitudes))]]
+
+
 def make(out: Path, size: Size) -> dict:
     """Run (or reuse) Fig. 5's smallest-amplitude case and draw SI Fig. 5a into ``out``."""
-    scenes = fig5.cases(size)
     amplitude = min(size.amplitudes)
-    (record,) = run_cases([scenes[size.amplitudes.index(amplitude)]], out)
+    (record,) = run_cases(cases(size), out)
     scene = Scene(**record["params"] | {"mode_band": tuple(record["params"]["mode_band"])})
     last = record["steps"][-1]
     ring = np.array(last["ring_energy"])

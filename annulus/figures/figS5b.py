@@ -40,9 +40,14 @@ def element_hoop_strain(setup, x: np.ndarray) -> np.ndarray:
     return (hoop * dx).sum(axis=1) / dx.sum(axis=1)
 
 
+def cases(size: Size) -> list[dict]:
+    """The figure's one run."""
+    return [sample_scene(W, T, M, size)]
+
+
 def make(out: Path, size: Size) -> dict:
     """Run (or reuse) the sample and draw SI Fig. 5b into ``out``."""
-    (record,) = run_cases([sample_scene(W, T, M, size)], out)
+    (record,) = run_cases(cases(size), out)
     last = record["steps"][-1]
     setup, x = final_state(record)
     j = setup.scene.n_r // 2
