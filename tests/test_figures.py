@@ -93,6 +93,8 @@ def test_radial_strain(out):
     fig4a = _make(out, "4a")
     assert len(fig4a["radial_strain"]) == len(fig4a["delta"]) > 5
     assert fig4a["m"] == 25
+    # The apparent strain is the projection of tilted FvK-inextensible radial lines.
+    assert 0.5 < fig4a["radial_slope_term"] / fig4a["radial_strain"][-1] < 2.0
 
 
 def test_energies_and_ring_profile(out):

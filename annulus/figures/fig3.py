@@ -92,6 +92,7 @@ def make(out: Path, size: Size) -> dict:
         row("m", "from the run", last["m"], "imposed by the mode-20 imperfection"),
     ]
     data = {"w": W, "t": T, "m": last["m"], "delta": last["delta"], **fit,
+            "rms_relative": fit["rms"] / fit["rms_height"],
             "folder": record["folder"]}
     return write_outputs(out, "3", "cone-triangle model over the simulation", fig, data,
                          comparison, size)

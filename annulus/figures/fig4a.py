@@ -11,7 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .common import Size, pyplot, row, run_cases, sample_scene, write_outputs
+from ..observe.measurements import deformed_points
+from .common import Size, final_state, pyplot, row, run_cases, sample_scene, write_outputs
 
 W, T, M = 0.33, 2.67e-4, 25
 
@@ -19,6 +20,20 @@ W, T, M = 0.33, 2.67e-4, 25
 def cases(size: Size) -> list[dict]:
     """The figure's one run."""
     return [sample_scene(W, T, M, size)]
+
+
+def radial_slope_strain(record: dict) -> float:
+    """``-(1/w) mean over columns of int ½ w_r² dr`` in the final state.
+
+    FvK's radial inextensibility ``u_r,r + ½ w_r² = 0`` shortens the horizontal projection of
+    a tilted material radial line by ``½ ∫ w_r² dr``: the apparent radial strain of an exactly
+    FvK-inextensible sheet.  Finite differences of the nodal heights along each radial line.
+    """
+    setup, x = final_state(record)
+    z = deformed_points(setup, x)[2]
+    rings = np.array([z[setup.ring(j)] for j in range(setup.scene.n_r + 1)])
+    dr = np.diff(setup.radii)[:, None]
+    return float(-np.mean(np.sum(0.5 * np.diff(rings, axis=0) ** 2 / dr, axis=0)) / setup.scene.w)
 
 
 def make(out: Path, size: Size) -> dict:
@@ -35,6 +50,7 @@ def make(out: Path, size: Size) -> dict:
            title=f"w = {W:g}, m = {steps[-1]['m']}, t = {T:g}")
     fig.tight_layout()
     tilde = d / (1 + W)
+    slope_term = radial_slope_strain(record)
     comparison = [
         row("sign at large Δ", "negative", "negative" if strain[-1] < 0 else "positive",
             "paper: 'negative, contrary to expectations'"),
@@ -42,9 +58,13 @@ def make(out: Path, size: Size) -> dict:
             "same order as the hoop strain; height correction +2e-4..+3e-4 at 0.2",
             float(strain[-1]), "the projection ignores the height change along radial lines "
                                "(paper, Sec. 'Radial strain'); Fig. 4b lists the hoop strain"),
+        row("FvK radial-slope term −(1/w)⟨∫ ½ w_r² dr⟩ at the last Δ", "–", slope_term,
+            f"{slope_term / strain[-1]:.0%} of the apparent strain: an FvK-inextensible "
+            "radial line with a slope shortens its projection by this much"),
         row("m", M, steps[-1]["m"], "imposed mode"),
     ]
     data = {"w": W, "t": T, "m": steps[-1]["m"], "delta": d.tolist(),
-            "radial_strain": strain.tolist(), "folder": record["folder"]}
+            "radial_strain": strain.tolist(), "radial_slope_term": slope_term,
+            "folder": record["folder"]}
     return write_outputs(out, "4a", "apparent radial strain against Δ", fig, data, comparison,
                          size)
