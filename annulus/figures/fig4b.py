@@ -17,15 +17,16 @@ import numpy as np
 
 from .common import Size, line_fit, pyplot, row, run_cases, sample_scene, write_outputs
 
-#: (w, t, m); the first five are the ``--quick`` set.  They include the samples of
-#: Fig. 4a (0.33, 2.67e-4, 25), 4c's profiles (1, 6.67e-4, 25) and (0.33, 2.67e-3, 7),
-#: Fig. 5 (1, 6.67e-4, 25), S5b (0.33, 1.33e-3, 10) and Fig. 3 (1.67, 1.33e-3, 20).
+#: (w, t, m); the first five are the ``--quick`` set; the slowest (thin and wide) come last.
+#: They include the samples of Fig. 4a (0.33, 2.67e-4, 25), 4c's profiles (1, 6.67e-4, 25)
+#: and (0.33, 2.67e-3, 7), Fig. 5 (1, 6.67e-4, 25), S5b (0.33, 1.33e-3, 10) and Fig. 3
+#: (1.67, 1.33e-3, 20).
 SAMPLES = (
     (0.33, 1.33e-3, 10), (0.33, 2.67e-3, 7), (0.67, 1.33e-3, 14), (1.0, 6.67e-4, 25),
     (1.67, 1.33e-3, 20),
     (0.33, 6.67e-4, 15), (0.33, 2.67e-4, 25), (0.67, 2.67e-3, 10), (0.67, 6.67e-4, 20),
-    (0.67, 2.67e-4, 30), (1.0, 2.67e-3, 12), (1.0, 1.33e-3, 18), (1.0, 2.67e-4, 35),
-    (1.67, 2.67e-3, 14), (1.67, 6.67e-4, 28), (1.67, 1.33e-4, 35),
+    (1.0, 2.67e-3, 12), (1.0, 1.33e-3, 18), (0.67, 2.67e-4, 30), (1.67, 2.67e-3, 14),
+    (1.0, 2.67e-4, 35), (1.67, 6.67e-4, 28), (1.67, 1.33e-4, 35),
 )
 PAPER_PREFACTOR = 0.24
 MEASURES = {"fvk": "strain_theta_outer", "bond": "bond_strain_theta_outer"}
@@ -75,7 +76,11 @@ def make(out: Path, size: Size) -> dict:
         ax.loglog(xs, fit["prefactor"] * xs, "-", color=dots.get_color(), lw=0.8,
                   label=f"  slope-1 fit: {fit['prefactor']:.3g} x (free slope "
                         f"{fit['slope']:.2f} ± {fit['slope_err']:.2f})")
+    compressed = [s["sign_fvk"] < 0 for s in samples]
+    ax.loglog(x[compressed], [s["y_fvk"] for s, c in zip(samples, compressed, strict=True) if c],
+              "s", color="C1", label="  FvK, compressed (filled)")
     ax.loglog(xs, PAPER_PREFACTOR * xs, "k-", lw=1.5, label="paper: 0.24 x")
+    ax.xaxis.set_minor_formatter(plt.NullFormatter())
     ax.set_xlabel(r"$m^2 t^2/(1+w)^2$")
     ax.set_ylabel(r"$|\epsilon_{\theta\theta}^{\rm resid}|$")
     ax.set_title(f"Residual hoop strain at the outer rim, Δ = {samples[0]['delta']:.3g}")

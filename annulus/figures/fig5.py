@@ -95,6 +95,8 @@ def make(out: Path, size: Size) -> dict:
     inset.set(aspect="equal", xticks=[], yticks=[])
     fig.tight_layout()
     lo = min(size.amplitudes)
+    quotient = model_0["at_zero"] / kappa_0["at_zero"]
+    paper_quotient = PAPER_RATIO_MODEL / PAPER_RATIO_KAPPA
     comparison = [
         row("U_model / U_sim (slopes, zero amplitude)", PAPER_RATIO_MODEL, model_0["at_zero"],
             f"{(model_0['at_zero'] / PAPER_RATIO_MODEL - 1) * 100:+.0f} % against the paper; "
@@ -103,6 +105,9 @@ def make(out: Path, size: Size) -> dict:
         row("U_kappa / U_sim (slopes, zero amplitude)", PAPER_RATIO_KAPPA, kappa_0["at_zero"],
             f"{(kappa_0['at_zero'] / PAPER_RATIO_KAPPA - 1) * 100:+.0f} % against the paper; "
             f"at amplitude {lo:g} t: {best['ratio_kappa_over_sim']:.3g}"),
+        row("U_model / U_kappa (zero amplitude)", round(paper_quotient, 3), quotient,
+            f"{quotient / paper_quotient - 1:+.1%} against the paper's quotient; it does not "
+            "involve U_sim"),
         row("U_sim at Δ = 0.267, zero amplitude (J)", "not given", sim_0["at_zero"],
             "linear extrapolation of the final outer energies"),
         row("linear in Δ", "yes (Elastica-like)",
@@ -112,6 +117,7 @@ def make(out: Path, size: Size) -> dict:
     data = {"w": W, "t": T, "m": M, "fit_from": FIT_FROM,
             "ratio_model_over_sim": model_0["at_zero"],
             "ratio_kappa_over_sim": kappa_0["at_zero"],
+            "model_over_kappa": model_0["at_zero"] / kappa_0["at_zero"],
             "extrapolation": {"model": model_0, "kappa": kappa_0, "U_sim_final": sim_0},
             "amplitude_series": series}
     return write_outputs(out, "5", "outer-region energy: simulation, cone model, ⟨κ²⟩", fig,

@@ -73,6 +73,7 @@ def make(out: Path, size: Size) -> dict:
     data = {"w": scene.w, "t": scene.t, "m": last["m"], "delta": last["delta"],
             "ring_index": index.tolist(), "r_minus_1": (0.5 * (edges[1:] + edges[:-1])).tolist(),
             "ring_energy": ring.tolist(), "cone_ring_energy": cone.tolist(),
+            "ratio_middle": float(ratios[0]), "ratio_outer": float(ratios[1]),
             "outer": outer.tolist(), "marked_rings": marked, "kappa_n_sq_outer": k,
             "folder": record["folder"]}
     return write_outputs(out, "S5a", "ring energies against distance from the inner rim", fig,

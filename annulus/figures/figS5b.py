@@ -77,14 +77,15 @@ def make(out: Path, size: Size) -> dict:
     change = np.flatnonzero((label[1:] != label[:-1]) & (label[1:] >= 0) & (label[:-1] >= 0))
     boundaries = (0.5 * (dense[change] + dense[change + 1])).tolist()
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    fig, (ax, ax_bond) = plt.subplots(2, 1, figsize=(6.5, 6), sharex=True,
+                                      height_ratios=(2, 1))
     ax.plot(np.degrees(theta_el), hoop, "-", color="C3", lw=1.2, label="FvK hoop strain")
-    ax.plot(np.degrees(theta_bond), bond - bond.mean(), "--", color="C3", lw=0.8,
-            label=f"bond length − mean ({bond.mean():.2e})")
+    ax_bond.plot(np.degrees(theta_bond), bond, "--", color="C3", lw=0.8)
+    ax_bond.set(xlabel="reference angle θ (deg)", ylabel="bond-length strain")
     for b in boundaries:
         ax.axvline(np.degrees(b), color="k", lw=1)
-    ax.set(xlabel="reference angle θ (deg)", ylabel=r"$\epsilon_{\theta\theta}$")
-    ax.legend(fontsize=8, loc="upper left")
+        ax_bond.axvline(np.degrees(b), color="k", lw=1)
+    ax.set(ylabel=r"$\epsilon_{\theta\theta}$ (FvK)")
     twin = ax.twinx()
     # Close the wavelength: the node on the second cut is the first node's image.
     twin.plot(np.degrees(np.r_[theta_nodes, 2 * np.pi / M]), np.r_[P[2], P[2][0]], color="C0",
@@ -111,6 +112,7 @@ def make(out: Path, size: Size) -> dict:
             "3-D length change of the mid node ring, for comparison with the FvK mean"),
     ]
     data = {"w": W, "t": T, "m": last["m"], "delta": last["delta"],
+            "mean_hoop": float(hoop.mean()),
             "theta_element": theta_el.tolist(), "hoop_strain": hoop.tolist(),
             "theta_bond": theta_bond.tolist(), "bond_strain": bond.tolist(),
             "theta_node": theta_nodes.tolist(), "height": P[2].tolist(),
