@@ -86,8 +86,8 @@ def make(out: Path, size: Size) -> dict:
         ax.plot(d, fit["slope"] * d + fit["intercept"], "-", color=colour, lw=1)
     ax.set(xlabel=r"$\Delta$", ylabel="energy (J, inner radius 1 m)",
            title=f"w = {W:g}, m = {M}, t = {T:g}, imperfection {best['amplitude']:g} t")
-    ax.legend(fontsize=8)
-    inset = ax.inset_axes([0.06, 0.62, 0.3, 0.3])
+    ax.legend(fontsize=8, loc="upper left")
+    inset = ax.inset_axes([0.66, 0.06, 0.3, 0.3])
     theta = np.linspace(0, 2 * np.pi, 200)
     for r0, r1, colour in ((1.0, 1.0 + W / 4, "0.85"), (1.0 + W / 4, 1.0 + W, "C3")):
         inset.fill(np.r_[r1 * np.cos(theta), r0 * np.cos(theta[::-1])],
