@@ -406,6 +406,31 @@ def _sweep(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
+def _figure(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .figures import FIGURES, FULL, QUICK, FigureError, make_figure
+
+    if args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    if args.name != "all" and args.name not in FIGURES:
+        raise UsageError(f"unknown figure {args.name!r}; choose one of {', '.join(FIGURES)} "
+                         "or all")
+    try:
+        records = make_figure(args.name, Path(args.out), QUICK if args.quick else FULL,
+                              workers=args.workers, scheduler=args.scheduler)
+    except (ValueError, OSError) as err:
+        raise UsageError(str(err)) from None
+    except FigureError as err:
+        print(f"annulus: figure {args.name} failed: {err}", file=sys.stderr)
+        return 1
+    if records:
+        print(f"runs: {records[0]['runs_wall_s']:.0f} s ({args.out}/catalog.csv)")
+    for r in records:
+        print(f"{args.out}/fig{r['figure']}.png, .json, .md written ({r['wall_s']:.0f} s)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``annulus`` command."""
     from .engine.material import PAPER_POISSON_RATIO, PAPER_YOUNG_MODULUS
@@ -496,6 +521,15 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--stress", action="store_true", help="the stress matrix (issue 6)")
     bench.add_argument("--out", default="bench", help="report folder")
     bench.set_defaults(handler=_bench)
+
+    figure = commands.add_parser("figure", help="make one of the paper's figures (or all)")
+    figure.add_argument("name", help="2b, 3, 4a, 4b, 4c, 5, S4, S5a, S5b or all")
+    figure.add_argument("--quick", action="store_true", help="coarse mesh, fewest samples")
+    figure.add_argument("--out", default="figures", help="output folder (runs in OUT/cases)")
+    figure.add_argument("--workers", type=int, default=2, help="local Dask worker processes")
+    figure.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="address of a running Dask scheduler to use instead")
+    figure.set_defaults(handler=_figure)
     return parser
 
 
