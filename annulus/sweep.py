@@ -41,6 +41,7 @@ MEASURED = (
     "delta", "steps", "wall_s", "m", "alpha_in", "alpha_out", "energy_total",
     "energy_bending", "energy_stretching", "energy_outer", "energy_bending_outer",
     "energy_stretching_outer", "residual_strain", "residual_strain_bond", "kappa_n_sq_outer",
+    "tau", "wrinkled_extent",
 )
 #: Inputs of :func:`model.predictions` that the catalog already holds as scene keys.
 _MODEL_INPUTS = {"delta", "w", "m", "t", "E", "nu", "length_ratio"}
@@ -204,15 +205,17 @@ def _row(scene: dict, folder: Path, record: dict | None, error: str = "") -> dic
         last = record["steps"][-1]
         energy = last["energy"]
         row.update(
-            delta=last["delta"], m=last["m"], alpha_in=last["alpha_in"],
-            alpha_out=last["alpha_out"], energy_total=last["energy_total"],
+            m=last["m"], energy_total=last["energy_total"],
             energy_bending=energy["bending"], energy_stretching=energy["stretching"],
             energy_outer=energy["bending_outer"] + energy["stretching_outer"],
             energy_bending_outer=energy["bending_outer"],
             energy_stretching_outer=energy["stretching_outer"],
-            residual_strain=last["strain_theta_outer"],
-            residual_strain_bond=last["bond_strain_theta_outer"],
-            kappa_n_sq_outer=last["kappa_n_sq_outer"],
+            residual_strain=last.get("strain_theta_outer"),
+            residual_strain_bond=last.get("bond_strain_theta_outer"),
+            # A Lamé run (problem = "lame") has tau and the wrinkled extent instead of
+            # Delta, the slopes and the rim curvature.
+            **{key: last.get(key) for key in ("delta", "alpha_in", "alpha_out",
+                                               "kappa_n_sq_outer", "tau", "wrinkled_extent")},
         )
         for key, value in (last.get("model") or {}).items():
             if key in MODEL_KEYS:

@@ -139,4 +139,16 @@ def test_cli(out, capsys):
     assert len(err) == 1 and "unknown figure" in err[0]
     assert main(["figure", "S4", "--out", str(out / "cli")]) == 0
     assert (out / "cli" / "figS4.json").exists()
-    assert set(FIGURES) == {"2b", "3", "4a", "4b", "4c", "5", "S4", "S5a", "S5b"}
+    assert set(FIGURES) == {"2b", "3", "4a", "4b", "4c", "5", "S4", "S5a", "S5b", "lame-extent"}
+
+
+def test_lame_extent_lies_between_the_predictions(out):
+    """Beyond tau_c the wrinkled zone starts at the inner rim and ends between the Lamé and
+    the tension-field predictions (model.lame), for both sheets."""
+    (record,) = make_figure("lame-extent", out, TEST)
+    for series in record["series"]:
+        tau, extent = np.array(series["tau"]), np.array(series["extent"])
+        assert np.all(extent[tau < 0.95 * record["tau_c"]] == 1.0)
+        assert model.lame.extent_lame(tau[-1], 1.0) - 0.05 < extent[-1]
+        assert extent[-1] < model.lame.extent_tension_field(tau[-1], 1.0)
+    assert (out / "figlame-extent.png").exists() and len(record["comparison"]) == 2

@@ -334,7 +334,10 @@ def load_scene(
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
             raise ValueError(f"scene file {path} is not valid TOML: {err}") from None
     given.update({k: v for k, v in (overrides or {}).items() if v is not None})
-    if given.get("problem") == "lame" and "delta_max" in given:
+    # A run's own params (Scene.to_dict) carry the default delta_max back in: only a
+    # different value is a request the lame problem cannot honour.
+    delta_max = given.get("delta_max", Scene.delta_max)
+    if given.get("problem") == "lame" and delta_max != Scene.delta_max:
         raise ValueError("delta_max belongs to the inner-lame problem; the lame problem is "
                          "loaded by tension_in and tension_out")
     table.update(given)
