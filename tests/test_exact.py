@@ -1,0 +1,105 @@
+"""Geometrically exact kinematics (annulus.engine.exact): generated derivatives, Taylor tests,
+exact interpolation, frame invariance and the validations of docs/exact.md (fast variants)."""
+
+import numpy as np
+import pytest
+
+from annulus.engine import _exact_density as density
+from annulus.engine.exact import ExactProblem, ExactSpace
+from annulus.engine.material import Material
+from annulus.engine.mesh import rectangle
+
+PARAMS_FLAT = (2.0, 0.3, 0.3, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0)
+
+
+def _quintic(p):
+    """A polynomial displacement of degree 5 (in the Argyris space) with its derivatives."""
+    x, y = p
+    one = np.ones_like(x)
+    value = np.array([x**5 + x * y**4, x**2 * y**3, 0.3 * y**5 - x * y])
+    grad = np.array([[5 * x**4 + y**4, 4 * x * y**3], [2 * x * y**3, 3 * x**2 * y**2],
+                     [-y, 1.5 * y**4 - x]])
+    hess = np.array([[[20 * x**3, 4 * y**3], [4 * y**3, 12 * x * y**2]],
+                     [[2 * y**3, 6 * x * y**2], [6 * x * y**2, 6 * x**2 * y]],
+                     [[0 * x, -one], [-one, 6 * y**3]]])
+    return value, grad, hess
+
+
+@pytest.fixture(scope="module")
+def small():
+    space = ExactSpace(rectangle(2.0, 1.0, 4, 2))
+    return space, ExactProblem(space, Material(nu=0.3, t=0.05))
+
+
+def test_generated_gradient_and_hessian_match_central_differences():
+    """d/dv of the sympy-generated density against O(eps^2) central differences."""
+    rng = np.random.default_rng(1)
+    v = rng.normal(size=(15, 7)) * 0.3
+    v[0] += 1.0
+    v[6] += 1.0
+    W = lambda a: density.stretching(a, PARAMS_FLAT) + density.bending(a, PARAMS_FLAT)  # noqa: E731
+    g, H = density.gradient(v, PARAMS_FLAT), density.hessian(v, PARAMS_FLAT)
+    eps = 1e-6
+    for k in range(15):
+        e = np.zeros((15, 1))
+        e[k] = eps
+        assert np.allclose((W(v + e) - W(v - e)) / (2 * eps), g[k], rtol=1e-7, atol=1e-7)
+        gp, gm = density.gradient(v + e, PARAMS_FLAT), density.gradient(v - e, PARAMS_FLAT)
+        dg = (gp - gm) / (2 * eps)
+        assert np.allclose(dg, H[:, k], rtol=1e-6, atol=1e-6)
+    assert np.allclose(H, H.transpose(1, 0, 2), rtol=1e-12, atol=1e-12)
+
+
+def test_nodal_interpolation_reproduces_a_quintic_exactly(small):
+    """Values, gradients and Hessians of the interpolant of a quintic equal it to round-off."""
+    space, _ = small
+    x = space.interpolate(_quintic)
+    value, grad, hess = _quintic(space.basis.global_coordinates().value)
+    for i, u in enumerate(space.split(x) * space.scale):
+        f = space.basis.interpolate(u)
+        assert np.abs(f.value - value[i]).max() < 1e-8
+        assert np.abs(f.grad - grad[i]).max() < 1e-8
+        assert np.abs(f.hess - hess[i]).max() < 1e-8
+
+
+def test_taylor_remainders_of_energy_and_residual(small):
+    """E(x + e d) - E - e R.d - e^2/2 d.K d = O(e^3); R(x + e d) - R - e K d = O(e^2)."""
+    space, problem = small
+    rng = np.random.default_rng(0)
+    x = 0.05 * rng.standard_normal(space.size)
+    d = rng.standard_normal(space.size)
+    E0 = problem.energy(x)
+    R, K = problem.linearize(x)
+    eps = np.array([1e-3, 5e-4, 2.5e-4])
+    dKd = d @ (K @ d)
+    second = [abs(problem.energy(x + e * d) - E0 - e * R @ d - 0.5 * e**2 * dKd) for e in eps]
+    first = [np.linalg.norm(problem.residual(x + e * d) - R - e * (K @ d)) for e in eps]
+    for rem, order in ((second, 3), (first, 2)):
+        rates = np.log2(np.array(rem[:-1]) / np.array(rem[1:]))
+        assert np.all(np.abs(rates - order) < 0.3), rates
+
+
+def test_tangent_is_symmetric(small):
+    space, problem = small
+    x = 0.05 * np.random.default_rng(2).standard_normal(space.size)
+    K = problem.tangent(x)
+    assert abs(K - K.T).max() <= 1e-12 * abs(K).max()
+
+
+def test_rigid_rotation_costs_no_energy(small):
+    """Frame invariance, which FvK lacks: phi = Q X + c has E = 0 and K = 0 exactly."""
+    space, problem = small
+    a = 0.7
+    Q = np.array([[np.cos(a), 0.0], [0.0, 1.0], [np.sin(a), 0.0]])
+
+    def rotated(p):
+        n = p.shape[1]
+        value = Q @ p - np.vstack([p, np.zeros(n)]) + np.array([[0.1], [0.2], [0.3]])
+        grad = np.repeat((Q - np.eye(3, 2))[:, :, None], n, axis=2)
+        return value, grad, np.zeros((3, 2, 2, n))
+
+    x = space.interpolate(rotated)
+    # Round-off of scikit-fem's Argyris basis (~1e-12) bounds the strain: E / (Y A) ~ eps^2.
+    assert problem.energy(x) / (problem.material.Y * 2.0) < 1e-20
+    assert np.abs(problem.residual(x)).max() < 1e-12 * np.abs(problem.tangent(x)).max()
+    assert problem.energy(np.zeros(space.size)) == 0.0
