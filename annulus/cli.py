@@ -37,6 +37,9 @@ def _validate_cylinder(args: argparse.Namespace) -> int:
 
     from .engine.material import Material
 
+    if args.kinematics == "exact":
+        return _validate_exact_roll(args)
+
     try:
         material = Material(E=args.E, nu=args.nu, t=args.t)
     except ValueError as err:
@@ -60,6 +63,63 @@ def _validate_cylinder(args: argparse.Namespace) -> int:
         print(f"exact      {out.exact:.9e} J   (B kappa^2 L b / 2)")
         print(f"rel_error  {out.rel_error:+.3e}")
         print(f"wall_s     {out.wall_s:.2f}")
+    return 0
+
+
+def _exact_material(args: argparse.Namespace):
+    from .engine.material import Material
+
+    try:
+        material = Material(E=args.E, nu=args.nu, t=args.t)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    if args.t >= 1.0:
+        raise UsageError(f"t (thickness) must be < the sheet width 1 m, got {args.t}")
+    return material
+
+
+def _validate_exact_roll(args: argparse.Namespace) -> int:
+    from validation.exact_roll import RollCase, run_roll
+
+    material = _exact_material(args)
+    if not 0.0 < args.roll <= 1.0:
+        raise UsageError(f"--roll (fraction of the 2 pi roll) must lie in (0, 1], got {args.roll}")
+    try:
+        out = run_roll(RollCase(material=material), kappa=args.roll)
+    except RuntimeError as err:
+        raise UsageError(str(err)) from None
+    record = {"energy": out.energy, "exact": out.exact, "rel_error": out.rel_error,
+              "wall_s": out.wall_s, "E": material.E, "nu": material.nu, "t": material.t,
+              "circularity": out.circularity}
+    if args.json:
+        print(json.dumps(record))
+    else:
+        for key, value in record.items():
+            print(f"{key:12s} {value:.9e}")
+    return 0
+
+
+def _validate_cantilever(args: argparse.Namespace) -> int:
+    from validation.exact_roll import RollCase, run_cantilever
+
+    if args.kinematics != "exact":
+        raise UsageError("the cantilever needs --kinematics exact: FvK cannot turn an end by 2 pi")
+    material = _exact_material(args)
+    if args.levels < 3:
+        raise UsageError(f"--levels must be >= 3, got {args.levels}")
+    try:
+        out = run_cantilever(RollCase(material=material), levels=args.levels)
+    except RuntimeError as err:
+        raise UsageError(str(err)) from None
+    levels = [{"moment": v.moment, "u_tip": v.u_tip, "w_tip": v.w_tip, "u_exact": v.u_exact,
+               "w_exact": v.w_exact} for v in out.levels]
+    if args.json:
+        print(json.dumps({"length": out.case.length, "EI": out.EI, "levels": levels}))
+    else:
+        print(f"length {out.case.length:.6f} m   EI {out.EI:.6e} N m^2   wall {out.wall_s:.1f} s")
+        for v in out.levels:
+            print(f"theta {v.theta:.4f}  M {v.moment:.6e} (EI theta/L {v.moment_exact:.6e})  "
+                  f"U {v.u_tip:+.6f} ({v.u_exact:+.6f})  W {v.w_tip:+.6f} ({v.w_exact:+.6f})")
     return 0
 
 
@@ -181,7 +241,20 @@ def build_parser() -> argparse.ArgumentParser:
     cylinder.add_argument("--E", type=_finite, default=PAPER_YOUNG_MODULUS, help="Young modulus")
     cylinder.add_argument("--order", type=int, choices=(1, 2, 3), default=3, help="membrane order")
     cylinder.add_argument("--json", action="store_true", help="print one JSON object")
+    cylinder.add_argument("--kinematics", choices=("fvk", "exact"), default="fvk",
+                          help="FvK (default) or geometrically exact (docs/exact.md)")
+    cylinder.add_argument("--roll", type=_finite, default=1.0,
+                          help="exact only: fraction of the full 2 pi roll (1 closes it)")
     cylinder.set_defaults(handler=_validate_cylinder)
+    cantilever = cases.add_parser("cantilever", help="roll a clamped strip by its end (exact)")
+    cantilever.add_argument("--kinematics", choices=("fvk", "exact"), default="exact",
+                            help="must be exact")
+    cantilever.add_argument("--nu", type=_finite, default=0.0, help="Poisson ratio")
+    cantilever.add_argument("--t", type=_finite, default=1e-3, help="thickness (m)")
+    cantilever.add_argument("--E", type=_finite, default=PAPER_YOUNG_MODULUS, help="Young modulus")
+    cantilever.add_argument("--levels", type=int, default=4, help="load levels up to 2 pi")
+    cantilever.add_argument("--json", action="store_true", help="print one JSON object")
+    cantilever.set_defaults(handler=_validate_cantilever)
 
     predict = commands.add_parser("model", help="cone-triangle predictions for (w, m, delta)")
     predict.add_argument("--w", type=_finite, required=True, help="annulus width")

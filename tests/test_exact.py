@@ -1,13 +1,17 @@
 """Geometrically exact kinematics (annulus.engine.exact): generated derivatives, Taylor tests,
 exact interpolation, frame invariance and the validations of docs/exact.md (fast variants)."""
 
+import json
+
 import numpy as np
 import pytest
 
+from annulus.cli import main
 from annulus.engine import _exact_density as density
 from annulus.engine.exact import ExactProblem, ExactSpace
 from annulus.engine.material import Material
 from annulus.engine.mesh import rectangle
+from validation.exact_roll import RollCase, run_cantilever, run_roll
 
 PARAMS_FLAT = (2.0, 0.3, 0.3, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0)
 
@@ -103,3 +107,59 @@ def test_rigid_rotation_costs_no_energy(small):
     assert problem.energy(x) / (problem.material.Y * 2.0) < 1e-20
     assert np.abs(problem.residual(x)).max() < 1e-12 * np.abs(problem.tangent(x)).max()
     assert problem.energy(np.zeros(space.size)) == 0.0
+
+
+def test_full_roll_closes_into_a_circle_with_the_bending_energy():
+    """nu = 0, 16 x 4: E = B kappa^2 L b / 2 (1 - t^2/12) within 1e-6, circularity <= 1e-6."""
+    case = RollCase()
+    out = run_roll(case, kappa=1.0)
+    assert all(s.converged for s in out.solves)
+    assert abs(out.rel_error) < 1e-6
+    plain = 0.5 * case.material.B * case.length * case.width
+    assert abs(out.energy / plain - 1.0) < 1e-6
+    assert out.circularity <= 1e-6
+
+
+def test_cantilever_rolled_by_its_end_follows_the_elastica():
+    """-U/L = 1 - sin(theta)/theta, W/L = (1 - cos(theta))/theta and M = EI theta / L."""
+    out = run_cantilever(RollCase(), levels=3, steps_per_level=1)
+    thetas = [v.theta for v in out.levels]
+    assert thetas == pytest.approx([2 * np.pi / 3, 4 * np.pi / 3, 2 * np.pi], rel=1e-12)
+    assert out.max_error < 1e-3
+    for v in out.levels:
+        assert v.moment == pytest.approx(v.moment_exact, rel=1e-3)
+
+
+def test_cli_exact_roll_json_adds_circularity(capsys):
+    assert main(["validate", "cylinder", "--kinematics", "exact", "--roll", "1.0", "--nu", "0",
+                 "--json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert set(record) == {"energy", "exact", "rel_error", "wall_s", "E", "nu", "t", "circularity"}
+    assert abs(record["rel_error"]) < 1e-6 and record["circularity"] <= 1e-6
+
+
+def test_cli_cantilever_json(capsys):
+    assert main(["validate", "cantilever", "--kinematics", "exact", "--levels", "3", "--json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert set(record) == {"length", "EI", "levels"} and len(record["levels"]) == 3
+    for level in record["levels"]:
+        assert set(level) == {"moment", "u_tip", "w_tip", "u_exact", "w_exact"}
+        assert abs(level["u_tip"] - level["u_exact"]) < 1e-3 * record["length"]
+        assert abs(level["w_tip"] - level["w_exact"]) < 1e-3 * record["length"]
+
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["cylinder", "--kinematics", "exact", "--roll", "0"], "--roll"),
+        (["cylinder", "--kinematics", "exact", "--roll", "1.5"], "--roll"),
+        (["cylinder", "--kinematics", "exact", "--t", "0"], "t (thickness)"),
+        (["cylinder", "--kinematics", "exakt"], "--kinematics"),
+        (["cantilever", "--kinematics", "fvk"], "--kinematics exact"),
+        (["cantilever", "--levels", "2"], "--levels"),
+    ],
+)
+def test_cli_exact_bad_input_gives_one_line_and_exit_2(capsys, argv, needle):
+    assert main(["validate", *argv]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and len(err.strip().splitlines()) == 1

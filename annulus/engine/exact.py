@@ -31,6 +31,7 @@ from skfem import Basis, ElementTriArgyris, MeshTri
 
 from . import _exact_density as density
 from .constraints import AffineConstraint
+from .linalg import factorize
 from .material import Material
 
 #: Quadrature order: the quintic Argyris second derivatives squared are of degree 6,
@@ -186,6 +187,8 @@ class ExactProblem:
     w0 : SmoothField-like callable, optional
         Stress-free deflection ``w0(p) -> (value, grad, hess)`` with shapes ``(n,)``,
         ``(2, n)``, ``(2, 2, n)``; flat when omitted.
+    relax_steps : int
+        Newton steps of :meth:`relax` on the in-plane block (0 disables it).
     """
 
     def __init__(
@@ -193,8 +196,10 @@ class ExactProblem:
         space: ExactSpace,
         material: Material,
         w0: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None,
+        relax_steps: int = 3,
     ) -> None:
         self.space = space
+        self.relax_steps = int(relax_steps)
         self.material = material
         basis = space.basis
         nelems, nqp = basis.dx.shape
@@ -280,14 +285,45 @@ class ExactProblem:
         return self._residual(v), self._tangent(v)
 
     def relax(self, x: np.ndarray, constraint: AffineConstraint) -> tuple[np.ndarray, np.ndarray]:
-        """No exact block minimization exists here: returns an empty block.
+        """Approximate minimization over the in-plane components at fixed ``u_z``.
 
         FvK's strain is affine in the in-plane displacement at fixed deflection, so its
-        membrane block is minimized by one linear solve; the Green strain is quadratic
-        in every component, so no block of the exact energy is quadratic.  The
-        minimizer's Newton step with Levenberg–Marquardt safeguard does all the work.
+        membrane block is minimized exactly by one linear solve.  The Green strain is
+        quadratic in every component, so no block of the exact energy is quadratic and no
+        exact relaxation exists; the cheap replacement is up to :attr:`relax_steps`
+        Newton steps on the ``(u_x, u_y)`` block, each backtracked so that the energy
+        decreases, stopped at the first step that does not (or where the block tangent is
+        not positive definite).  It serves the same purpose: after a step in ``u_z`` the
+        stiff membrane (``Y / B ~ 12 / t^2``) is brought back near its minimum.
+
+        Returns
+        -------
+        columns, eta : ndarray
+            Reduced unknowns of the in-plane block and their increment (possibly zero).
         """
-        return np.empty(0, dtype=np.int64), np.empty(0)
+        columns = constraint.columns_of(slice(0, 2 * self.space.n))
+        T_b = constraint.T[:, columns]
+        eta = np.zeros(columns.size)
+        energy = self.energy(x)
+        for _ in range(self.relax_steps):
+            R, K = self.linearize(x)
+            r = T_b.T @ R
+            factor = factorize((T_b.T @ K @ T_b).tocsr(), inertia=False)
+            if factor is None:
+                break
+            d = factor.solve(-r)
+            decrement = -float(r @ d)
+            if not decrement > 1e-14 * abs(energy):
+                break
+            for step in 0.5 ** np.arange(12):
+                trial = x + step * (T_b @ d)
+                energy_trial = self.energy(trial)
+                if energy_trial < energy:
+                    break
+            else:
+                break
+            x, energy, eta = trial, energy_trial, eta + step * d
+        return columns, eta
 
     def _residual(self, v: np.ndarray) -> np.ndarray:
         g = density.gradient(v, self._params).reshape(3, 5, *self._dx.shape) * self._dx
