@@ -163,3 +163,21 @@ def test_cli_exact_bad_input_gives_one_line_and_exit_2(capsys, argv, needle):
     assert main(["validate", *argv]) == 2
     err = capsys.readouterr().err
     assert needle in err and len(err.strip().splitlines()) == 1
+
+
+def test_fvk_limit_small_slopes():
+    """Anticlastic cylinder (nu = 0.475) at kappa = 0.01 (slopes <= 0.063): exact and FvK agree.
+
+    Both on the same graded 8 x 4 mesh, Argyris bending, the same end conditions; the
+    remaining 0.56 % is discretization of the in-plane fields (P3 against Argyris): it
+    halves on the 16 x 8 mesh (docs/exact.md).
+    """
+    from validation.cylinder import CylinderCase, run
+
+    material = Material(nu=0.475)
+    fvk = run(CylinderCase(material=material, kappa=0.01, nx=8, ny=4, grading=0.6,
+                           bending="argyris"))
+    exact = run_roll(RollCase(material=material, nx=8, ny=4, grading=0.6, load_steps=1,
+                              free_normal_normal=False, fvk_ends=True), kappa=0.01)
+    assert fvk.rel_error < -0.1  # the layers are there: -10.6 % against B kappa^2 L b / 2
+    assert exact.energy == pytest.approx(fvk.energy, rel=1e-2)
