@@ -26,12 +26,13 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from annulus.engine.constraints import AffineConstraint, Constraints
-from annulus.engine.exact import ExactProblem, ExactSpace
+from annulus.engine.exact import ExactProblem, ExactSpace, SmoothField
 from annulus.engine.material import Material
 from annulus.engine.mesh import rectangle
 from annulus.solve.minimizer import NewtonOptions, SolveResult, minimize
@@ -52,10 +53,10 @@ class RollCase:
     fvk_ends: bool = False
 
 
-def circle_map(kappa: float, frac_length: float = 1.0):
+def circle_map(kappa: float) -> SmoothField:
     """Displacement ``u = phi - X`` of the strip rolled on the circle of curvature ``kappa``.
 
-    Returns a :data:`annulus.engine.exact.SmoothField`.  ``kappa = 0`` is the flat strip.
+    ``kappa = 0`` is the flat strip.
     """
 
     def field(p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -156,7 +157,13 @@ def circularity(space: ExactSpace, x: np.ndarray, kappa: float) -> float:
     return float(np.max(np.abs(np.hypot(px, pz - R) - R)) / R)
 
 
-def _follow(problem, space, constraint_of, loads, options):
+def _follow(
+    problem: ExactProblem,
+    space: ExactSpace,
+    constraint_of: Callable[[float], AffineConstraint],
+    loads: np.ndarray,
+    options: NewtonOptions,
+) -> tuple[list[np.ndarray], list[SolveResult]]:
     """Load steps; each starts from the last state plus the change of the circle family.
 
     The project's tangent and secant predictors (:func:`annulus.solve.continuation.predict`)
