@@ -218,9 +218,17 @@ class ExactProblem:
         self._identity = identity
         global_dofs = (np.arange(3)[:, None, None] * space.n + self._dofs[None]).transpose(1, 0, 2)
         self._local = global_dofs.reshape(nelems, 3 * basis.Nbfun)
-        nl = self._local.shape[1]
-        self._rows = np.repeat(self._local, nl, axis=1).ravel()
-        self._cols = np.tile(self._local, (1, nl)).ravel()
+        # The CSR pattern is fixed: cache it and, for every local entry, its slot in ``data``,
+        # so that assembly is one bincount (as annulus.engine.assembly does for FvK).
+        nl, n = self._local.shape[1], space.size
+        rows = np.repeat(self._local, nl, axis=1).ravel()
+        cols = np.tile(self._local, (1, nl)).ravel()
+        pattern = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n))
+        pattern.sort_indices()
+        self._indptr, self._indices = pattern.indptr, pattern.indices
+        row_of = np.repeat(np.arange(n, dtype=np.int64), np.diff(pattern.indptr))
+        keys = row_of * n + pattern.indices
+        self._slots = np.searchsorted(keys, rows.astype(np.int64) * n + cols)
         m = material
         if w0 is None:
             g0 = (np.ones((nelems, nqp)), np.zeros((nelems, nqp)), np.ones((nelems, nqp)))
@@ -332,7 +340,13 @@ class ExactProblem:
 
     def _tangent(self, v: np.ndarray) -> sp.csr_matrix:
         H = density.hessian(v, self._params).reshape(3, 5, 3, 5, *self._dx.shape) * self._dx
-        DH = np.einsum("eqjs,iskteq->eqijkt", self._D, H, optimize=True)
-        local = np.einsum("eqijkt,eqlt->eijkl", DH, self._D, optimize=True)
+        nelems, nqp, nb, _ = self._D.shape
+        # DH[e, k, (i, j), (q, t)] = sum_s D[e, q, j, s] H[i, s, k, t, e, q]
+        DH = np.einsum("eqjs,iskteq->ekijqt", self._D, H, optimize=True)
+        DH = DH.reshape(nelems, 3, 3 * nb, nqp * 5)
+        D_qt = self._D.transpose(0, 1, 3, 2).reshape(nelems, 1, nqp * 5, nb)
+        local = np.matmul(DH, D_qt)  # e, k, (i j), l
+        local = local.transpose(0, 2, 1, 3).reshape(-1)
         n = self.space.size
-        return sp.csr_matrix((local.ravel(), (self._rows, self._cols)), shape=(n, n))
+        data = np.bincount(self._slots, local, minlength=self._indices.size)
+        return sp.csr_matrix((data, self._indices, self._indptr), shape=(n, n))
