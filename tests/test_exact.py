@@ -181,3 +181,21 @@ def test_fvk_limit_small_slopes():
                               free_normal_normal=False, fvk_ends=True), kappa=0.01)
     assert fvk.rel_error < -0.1  # the layers are there: -10.6 % against B kappa^2 L b / 2
     assert exact.energy == pytest.approx(fvk.energy, rel=1e-2)
+
+
+def test_relax_lowers_the_energy_over_the_in_plane_block(small):
+    """The cheap replacement of FvK's exact membrane relaxation only ever lowers E."""
+    from annulus.engine.constraints import Constraints
+
+    space, problem = small
+    rng = np.random.default_rng(3)
+    x = 0.01 * rng.standard_normal(space.size)
+    edge = space.edge_dofs(space.mesh.facets_satisfying(lambda p: np.isclose(p[0], 0.0)))
+    clamp = np.concatenate([space.dofs(c, edge) for c in "xyz"])
+    constraint = Constraints(space.size).fix(clamp, 0.0).build()
+    x = constraint.expand(constraint.restrict(x))
+    columns, eta = problem.relax(x, constraint)
+    assert columns.size == 2 * (space.n - edge.size) and np.any(eta != 0.0)
+    dy = np.zeros(constraint.T.shape[1])
+    dy[columns] = eta
+    assert problem.energy(x + constraint.T @ dy) < 0.5 * problem.energy(x)

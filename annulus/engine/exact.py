@@ -301,7 +301,8 @@ class ExactProblem:
         exact relaxation exists; the cheap replacement is up to :attr:`relax_steps`
         Newton steps on the ``(u_x, u_y)`` block, each backtracked so that the energy
         decreases, stopped at the first step that does not (or where the block tangent is
-        not positive definite).  It serves the same purpose: after a step in ``u_z`` the
+        not positive definite; empty when a constraint couples ``u_z`` to the in-plane
+        components).  It serves the same purpose: after a step in ``u_z`` the
         stiff membrane (``Y / B ~ 12 / t^2``) is brought back near its minimum.
 
         Returns
@@ -309,7 +310,10 @@ class ExactProblem:
         columns, eta : ndarray
             Reduced unknowns of the in-plane block and their increment (possibly zero).
         """
-        columns = constraint.columns_of(slice(0, 2 * self.space.n))
+        try:
+            columns = constraint.columns_of(slice(0, 2 * self.space.n))
+        except ValueError:  # a tie couples u_z to the in-plane block: no such block to relax
+            return np.empty(0, dtype=np.int64), np.empty(0)
         T_b = constraint.T[:, columns]
         eta = np.zeros(columns.size)
         energy = self.energy(x)
