@@ -16,8 +16,8 @@ a vectorized kernel, as :mod:`annulus.engine.assembly` does for FvK.
 
 The derivative DOFs of Argyris are scaled by the mesh size ``h`` (first derivatives
 and edge normal derivatives by ``h``, second derivatives by ``h^2``): the state
-vector holds ``h^k d^k u`` so that all its entries are lengths, which brings the
-condition number of the tangent down by ``h^-4``.  See ``docs/exact.md``.
+vector holds ``h^k d^k u`` so that all its entries are lengths (its measured effect on
+the condition number is in ``docs/exact.md``).
 """
 
 from __future__ import annotations
