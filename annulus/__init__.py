@@ -7,7 +7,7 @@ per subpackage and one physical concept per module:
 
 - :mod:`annulus.engine` -- material, kinematics, spaces and elements, weak forms,
   assembly, the FvK energy problem, constraints, linear algebra, meshes;
-- :mod:`annulus.solve` -- the minimizer, load stepping (continuation), stability;
+- :mod:`annulus.solve` -- the minimizer, load stepping (continuation);
 - :mod:`annulus.scenes` -- scene inputs, imperfections, cyclic sectors, the
   inner-Lamé rim conditions;
 - :mod:`annulus.observe` -- ring observables and the measurements of a run;

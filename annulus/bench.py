@@ -266,9 +266,11 @@ def stress_case(label: str, **kwargs) -> dict:
     outer = last["energy"]["bending_outer"] + last["energy"]["stretching_outer"]
     row.update({
         "cutbacks": sum(s.cutbacks for s in steps), "snaps": int(snaps.sum()),
-        "marginal": sum(s.marginal for s in steps),
+        "negative_curvature_steps": sum(s.solve.negative_curvature_steps for s in steps),
         "newton_total": sum(s.solve.iterations for s in steps),
         "newton_median": statistics.median(s.solve.iterations for s in steps),
+        "newton_max": max(s.solve.iterations for s in steps),
+        "factorizations": sum(s.factorizations for s in steps),
         "m": last["m"], "energy": float(energies[-1]),
         "stretching_share_outer": last["energy"]["stretching_outer"] / outer,
         "alpha_in": last["alpha_in"], "alpha_out": last["alpha_out"],
@@ -276,7 +278,8 @@ def stress_case(label: str, **kwargs) -> dict:
         "checks": {
             "completes": not failure and abs(steps[-1].load - scene.delta_max) < 1e-12,
             "converged_and_stable": all(s.stable for s in steps),
-            "converged_or_marginal": all(s.stable or s.marginal for s in steps),
+            "snaps_lower_the_energy": all(s.energy_before > s.solve.energy
+                                          for s in steps if s.snap),
             "finite": bool(np.all([np.all(np.isfinite(s.x)) for s in steps])),
             "monotone_except_snaps": bool(np.all(snaps[drops + 1])),
         },
@@ -330,9 +333,9 @@ def run_stress(out: Path, quick: bool) -> list[dict]:
 def stress_markdown(rows: list[dict], thin: list[dict]) -> str:
     """The stress report: one row per run, its checks, and the failures."""
     lines = ["# annulus bench --stress", "", f"Machine: {_machine()['platform']}.", "",
-             "| run | steps | cutbacks | snaps | marginal | Newton (median) | wall s | m | "
-             "energy J | stretching share (outer) | alpha_in (FvK model) | alpha_out (model) | "
-             "checks |",
+             "| run | steps | cutbacks | snaps | Newton (median, max) | factorizations | wall s | "
+             "m | energy J | stretching share (outer) | alpha_in (FvK model) | "
+             "alpha_out (model) | checks |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     failures = []
     for r in rows + thin:
@@ -348,12 +351,15 @@ def stress_markdown(rows: list[dict], thin: list[dict]) -> str:
         model = r["model"]
         fmt = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
         lines.append(
-            f"| {r['label']} | {r['steps']} | {r['cutbacks']} | {r['snaps']} | {r['marginal']} | "
-            f"{r['newton_total']} ({r['newton_median']:g}) | {r['wall_s']:.0f} | {r['m']} | "
+            f"| {r['label']} | {r['steps']} | {r['cutbacks']} | {r['snaps']} | "
+            f"{r['newton_total']} ({r['newton_median']:g}, {r['newton_max']}) | "
+            f"{r['factorizations']} | {r['wall_s']:.0f} | {r['m']} | "
             f"{r['energy']:.3e} | {r['stretching_share_outer']:.2e} | {r['alpha_in']:.3f} "
             f"({fmt(model['alpha_in_fvk'])}) | {r['alpha_out']:.3f} ({fmt(model['alpha_out'])}) "
             f"| {'pass' if ok else 'FAIL ' + str(checks)} |")
-    lines += ["", f"Failures: {len(failures)}."]
+    ok = [r for r in rows + thin if "factorizations" in r]
+    lines += ["", f"Failures: {len(failures)}. Factorizations in total: "
+              f"{sum(r['factorizations'] for r in ok)} over {sum(r['steps'] for r in ok)} steps."]
     for r in failures:
         lines.append(f"- {r.get('label')}: {r.get('error') or r.get('failure') or r.get('checks')}")
     return "\n".join(lines) + "\n"

@@ -29,23 +29,24 @@ def _step_record(step: Step, measured: dict) -> dict:
         "negative_eigenvalues": step.solve.negative_eigenvalues,
         "newton_iterations": step.solve.iterations,
         "cutbacks": step.cutbacks,
-        "saddle_escapes": step.saddle_escapes,
+        "negative_curvature_steps": step.solve.negative_curvature_steps,
+        "factorizations": step.factorizations,
         "snap": step.snap,
-        "marginal": step.marginal,
         "energy_total": step.solve.energy,
+        "energy_before": step.energy_before if step.snap else None,
     }
 
 
 def _snaps(records: list[dict]) -> list[dict]:
-    """Snaps and saddle escapes with the energy and wavenumber before and after."""
+    """Snaps with the energy (old branch and new, both at the snap load) and wavenumber."""
     out = []
-    for before, after in zip(records[:-1], records[1:], strict=True):
+    for i, after in enumerate(records):
         if after["snap"]:
             out.append({
                 "delta": after["delta"],
-                "energy_before": before["energy_total"],
+                "energy_before": after["energy_before"],
                 "energy_after": after["energy_total"],
-                "m_before": before["m"],
+                "m_before": records[i - 1]["m"] if i else None,
                 "m_after": after["m"],
             })
     return out

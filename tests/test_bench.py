@@ -27,7 +27,7 @@ def test_scene_case_reports_split_and_iterations():
 def test_stress_case_checks_and_report():
     row = bench.stress_case("tiny", delta_max=0.003, **TINY)
     assert row["checks"] == {"completes": True, "converged_and_stable": True,
-                             "converged_or_marginal": True, "finite": True,
+                             "snaps_lower_the_energy": True, "finite": True,
                              "monotone_except_snaps": True}
     text = bench.stress_markdown([row], [])
     assert "| tiny |" in text and "Failures: 0." in text

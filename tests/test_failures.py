@@ -97,3 +97,30 @@ def test_failed_run_marks_the_result_incomplete(tmp_path, monkeypatch):
     assert saved["status"] == "failed" and len(saved["steps"]) >= 2
     assert saved["steps"][-1]["delta"] <= 0.0015 + 1e-12
     assert (tmp_path / "run" / "final.npz").exists()  # the last good state
+
+
+def test_perfect_sheet_leaves_the_flat_saddle_and_snaps_compare_the_same_load(tmp_path):
+    """Without an imperfection the flat state is a saddle for every Delta > 0 (the m = 1 tilt).
+
+    The old path follower looped in its saddle escape here; the trust-region solve must
+    leave the saddle along negative curvature and certify every step as a local minimum.
+    result.json's snaps compare the old branch (the predicted state) and the new one at
+    the same Delta, so the energy falls at every snap.
+    """
+    scene = Scene(**{**SMALL, "imperfection": "none", "amplitude": 0.0}, delta_max=0.004,
+                  max_step=1e-3)
+    record = simulation.run_scene(scene, tmp_path / "run")
+    assert record["status"] == "complete"
+    steps = record["steps"]
+    assert steps[-1]["delta"] == pytest.approx(0.004)
+    assert all(s["stable"] and s["negative_eigenvalues"] == 0 for s in steps)
+    assert steps[0]["snap"] and steps[0]["negative_curvature_steps"] > 0
+    saved = json.loads((tmp_path / "run" / "result.json").read_text())
+    assert saved["snaps"] and saved["snaps"][0]["delta"] == steps[0]["delta"]
+    by_delta = {s["delta"]: s for s in steps}
+    for snap in saved["snaps"]:
+        assert snap["energy_before"] > snap["energy_after"]
+        assert snap["energy_after"] == by_delta[snap["delta"]]["energy_total"]
+    with np.load(tmp_path / "run" / "final.npz") as final:
+        w = InnerLame(scene).space.split(final["x"])[1]
+    assert np.abs(w).max() > 0.1 * scene.t  # no longer flat

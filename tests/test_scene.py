@@ -47,7 +47,7 @@ def test_short_path_is_stable_increasing_and_below_the_flat_state():
     setup = InnerLame(scene)
     newton = NewtonOptions(energy_scale=1e-6 * scene.material.B)
     steps = follow(setup.problem, setup.constraint, 0.004, setup.reference_state(),
-                   PathOptions(first_step=5e-4, max_step=1e-3, escape_amplitude=scene.t), newton)
+                   PathOptions(first_step=5e-4, max_step=1e-3), newton)
     energies = [s.solve.energy for s in steps]
     assert all(s.stable for s in steps)
     assert np.all(np.diff(energies) > 0)
@@ -79,7 +79,7 @@ def test_sector_run_equals_the_full_annulus(sector):
     to ~1e-15).
     """
     base = dict(SMALL, amplitude=2.0)
-    options = PathOptions(first_step=1e-3, max_step=1e-3, escape_amplitude=base["t"])
+    options = PathOptions(first_step=1e-3, max_step=1e-3)
     records = []
     for k in (None, sector):
         setup = InnerLame(Scene(**base, sector=k))

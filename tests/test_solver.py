@@ -24,15 +24,74 @@ class Quartic:
         return np.array([], dtype=int), np.array([])
 
 
+class Tilted:
+    """E(x, y) = x^4 / 4 - eps x^2 / 2 + y^2 / 2: a saddle at the origin, minima at x = +-sqrt(eps).
+
+    With ``eps`` small the negative curvature at the saddle is a soft mode (the case the
+    fixed-amplitude escape could not leave: "marginal" steps).
+    """
+
+    def __init__(self, eps):
+        self.eps = eps
+
+    def energy(self, x):
+        return float(x[0] ** 4 / 4 - self.eps * x[0] ** 2 / 2 + x[1] ** 2 / 2)
+
+    def linearize(self, x):
+        r = np.array([x[0] ** 3 - self.eps * x[0], x[1]])
+        return r, sp.diags([3 * x[0] ** 2 - self.eps, 1.0]).tocsr()
+
+    def relax(self, x, constraint):
+        return np.array([], dtype=int), np.array([])
+
+
 def test_newton_reaches_a_minimum_through_an_indefinite_tangent():
-    """Near x = 0 the tangent is negative definite; the shift keeps every step a descent."""
+    """Near x = 0 the tangent is negative definite; every step lowers the energy."""
     problem = Quartic(3)
     constraint = Constraints(3).build()
     result = minimize(problem, np.array([0.1, -0.2, 0.05]), constraint)
-    assert result.converged
+    assert result.converged and result.negative_eigenvalues == 0
     assert np.allclose(np.abs(result.x), 1.0, atol=1e-10)
-    assert any(mu > 0 for mu in result.shifts)
+    assert result.negative_curvature_steps > 0
     assert np.all(np.diff(result.energy_history) <= 1e-15)
+    # One factorization per iteration: no shift ladder.
+    assert result.factorizations == result.iterations
+
+
+def test_an_exact_saddle_is_left_along_negative_curvature():
+    """At the origin the residual vanishes and the tangent is -I: a stationary saddle.
+
+    Only a negative-curvature step can leave it; the solve must reach a minimum
+    E = -n / 4 (|x_i| = 1), not report the saddle.
+    """
+    problem = Quartic(4)
+    result = minimize(problem, np.zeros(4), Constraints(4).build())
+    assert result.converged and result.negative_eigenvalues == 0
+    assert np.allclose(np.abs(result.x), 1.0, atol=1e-10)
+    assert result.energy == pytest.approx(-1.0, rel=1e-12)
+    assert result.iterations <= 30
+
+
+@pytest.mark.parametrize("eps", [1.0, 1e-3, 1e-6])
+def test_soft_saddle_is_left_to_its_minimum(eps):
+    """Saddle with scaled curvature -eps at the origin: the minimum is x = +-sqrt(eps), y = 0."""
+    problem = Tilted(eps)
+    result = minimize(problem, np.array([0.0, 0.3]), Constraints(2).build(),
+                      NewtonOptions(energy_scale=1e-3 * eps**2))
+    assert result.converged and result.negative_eigenvalues == 0
+    assert abs(result.x[0]) == pytest.approx(np.sqrt(eps), rel=1e-6)
+    assert abs(result.x[1]) < 1e-8
+    assert result.energy == pytest.approx(-eps**2 / 4, rel=1e-8)
+    assert result.iterations <= 40
+
+
+def test_a_saddle_is_never_reported_as_converged():
+    """Stopped early at (or next to) the saddle, the solve says it has not converged."""
+    problem = Tilted(1e-2)
+    for iterations in (1, 2):
+        result = minimize(problem, np.zeros(2), Constraints(2).build(),
+                          NewtonOptions(max_iterations=iterations))
+        assert not result.converged and "no convergence" in result.reason
 
 
 def test_unconverged_solve_is_never_reported_as_converged():

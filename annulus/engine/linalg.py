@@ -93,6 +93,10 @@ class Factorization:
     negative_pivots: int
     backend: str
     _solve: Callable[[np.ndarray], np.ndarray] = field(repr=False)
+    #: ``(p, L, d)`` with ``A[p][:, p] = L diag(d) L^T`` (``L`` unit lower triangular, CSR),
+    #: kept for indefinite ``A`` only: see :func:`modified_solve` and
+    #: :func:`negative_curvature_direction`.
+    ldl: tuple[np.ndarray, sp.csr_matrix, np.ndarray] | None = field(default=None, repr=False)
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         """Solve ``A x = b``.
@@ -155,7 +159,10 @@ def _factorize_superlu(A: sp.csc_matrix) -> Factorization | None:
     pivots = lu.U.diagonal()
     if _singular(pivots):
         return None
-    return Factorization(int(np.count_nonzero(pivots < 0.0)), "superlu", lu.solve)
+    negative = int(np.count_nonzero(pivots < 0.0))
+    # Symmetric mode with diagonal pivots: perm_r == perm_c and U = D L^T.
+    ldl = (np.argsort(lu.perm_r), lu.L.tocsr(), pivots) if negative else None
+    return Factorization(negative, "superlu", lu.solve, ldl)
 
 
 def _factorize_cholmod(A: sp.csc_matrix, inertia: bool) -> Factorization | None:
@@ -186,4 +193,45 @@ def _factorize_cholmod_ldl(A: sp.csc_matrix, p: np.ndarray) -> Factorization | N
         x[p] = factor.solve_A(b[p])
         return x
 
-    return Factorization(int(np.count_nonzero(d < 0.0)), "cholmod", solve)
+    L, _ = factor.L_D()
+    return Factorization(int(np.count_nonzero(d < 0.0)), "cholmod", solve,
+                         (p, sp.csr_matrix(L), d))
+
+
+def modified_solve(factor: Factorization, b: np.ndarray, floor: float) -> np.ndarray:
+    """Solve ``B x = b`` with the positive definite ``B = P L max(|D|, floor) L^T P^T``.
+
+    The modified-LDL^T matrix of Gill & Murray: ``B = A`` where ``A`` is positive
+    definite, and ``-B^{-1} r`` is a descent direction for any gradient ``r``.
+
+    Parameters
+    ----------
+    factor : Factorization
+        An indefinite factorization (``factor.ldl`` is set).
+    b : ndarray
+        Right-hand side.
+    floor : float
+        Smallest modified pivot (> 0).
+    """
+    p, L, d = factor.ldl
+    y = spla.spsolve_triangular(L, b[p], lower=True, unit_diagonal=True)
+    y /= np.maximum(np.abs(d), floor)
+    x = np.empty_like(y)
+    x[p] = spla.spsolve_triangular(L.T.tocsr(), y, lower=False, unit_diagonal=True)
+    return x
+
+
+def negative_curvature_direction(factor: Factorization, weights: np.ndarray) -> np.ndarray:
+    """A direction ``z`` of negative curvature from an indefinite ``L D L^T``.
+
+    ``z = P L^{-T} e_k`` has ``z^T A z = d_k``; ``k`` is the pivot with the most negative
+    ``d_k / weights_k`` (``weights``, e.g. ``|diag A|`` in the factor's ordering, makes the
+    choice independent of the scaling of the unknowns).  Moré & Sorensen (1979).
+    """
+    p, L, d = factor.ldl
+    k = int(np.argmin(d / weights[p]))
+    e = np.zeros_like(d)
+    e[k] = 1.0
+    z = np.empty_like(d)
+    z[p] = spla.spsolve_triangular(L.T.tocsr(), e, lower=False, unit_diagonal=True)
+    return z

@@ -82,14 +82,14 @@ class InnerLame:
     ) -> list[Step]:
         """Follow the scene's branch of minima from the reference state to ``delta_max``.
 
-        The scene's ``first_step`` and ``max_step``, a saddle-escape amplitude of one
-        thickness and an energy floor of ``1e-6 B`` are used; ``path_options`` override
-        fields of :class:`annulus.solve.continuation.PathOptions`.  See
+        The scene's ``first_step`` and ``max_step`` and an energy floor of ``1e-6 B`` are
+        used; ``path_options`` override fields of
+        :class:`annulus.solve.continuation.PathOptions`.  See
         :func:`annulus.solve.continuation.follow` for ``on_step``, ``start`` and the errors.
         """
         scene = self.scene
         options = PathOptions(**{"first_step": scene.first_step, "max_step": scene.max_step,
-                                 "escape_amplitude": scene.t, **path_options})
+                                 **path_options})
         newton = NewtonOptions(energy_scale=1e-6 * scene.material.B)
         return follow(self.problem, self.constraint, scene.delta_max, self.reference_state(),
                       options, newton, on_step, start)

@@ -36,7 +36,6 @@ import numpy as np
 from ..engine.constraints import AffineConstraint
 from ..engine.linalg import Factorization, factorize
 from .minimizer import EnergyProblem, NewtonOptions, SolveResult, minimize
-from .stability import smallest_eigenpair
 
 
 def _relaxed(problem: EnergyProblem, x: np.ndarray, constraint: AffineConstraint) -> np.ndarray:
@@ -143,23 +142,44 @@ class PathState:
 class Step:
     """One accepted load step: a converged state with a positive definite tangent.
 
-    ``solve.negative_eigenvalues == 0`` is the stability certificate.
+    Attributes
+    ----------
+    load : float
+        The load of the step.
+    x : ndarray
+        The converged state.
+    solve : SolveResult
+        The solve that produced it; ``solve.negative_eigenvalues == 0`` is the stability
+        certificate.
+    cutbacks : int
+        Failed attempts at larger increments before this step.
+    snap : bool
+        True when the step left the followed branch: its solve descended through an
+        indefinite tangent (a saddle or a fold), or the increment was cut to ``min_step``.
+    energy_before : float
+        At a snap, the energy of the old branch at this load: the energy of the predicted
+        state, from which the solve descended (so ``energy_before > solve.energy``).  NaN
+        otherwise.
+    factorizations : int
+        Factorizations of the reduced tangent spent on this step, cut-back attempts and
+        the predictor included.
+    path : PathState
+        What a resumed path needs to continue after this step.
     """
-
-    @property
-    def stable(self) -> bool:
-        """True when the reduced tangent has no negative eigenvalue."""
-        return self.solve.converged and self.solve.negative_eigenvalues == 0
-
 
     load: float
     x: np.ndarray
     solve: SolveResult
     cutbacks: int = 0
-    saddle_escapes: int = 0
     snap: bool = False
+    energy_before: float = float("nan")
+    factorizations: int = 0
     path: PathState | None = None
-    marginal: bool = False
+
+    @property
+    def stable(self) -> bool:
+        """True when the reduced tangent has no negative eigenvalue."""
+        return self.solve.converged and self.solve.negative_eigenvalues == 0
 
 
 @dataclass(frozen=True)
@@ -176,14 +196,6 @@ class PathOptions:
         Newton iterations at or below which the next step grows.
     snap_iterations : int
         Iteration budget of the descent to the next minimum at a fold.
-    max_escapes : int
-        Saddle escapes per step before the run fails.
-    escape_amplitude : float
-        Size (m) of the largest DOF change of a saddle escape; use about the thickness.
-    marginal_eigenvalue : float
-        A stationary point whose smallest scaled tangent eigenvalue is negative but above
-        ``-marginal_eigenvalue``, and that no escape step can leave, is accepted as a
-        *marginal* step (recorded, not counted as stable).
     stops : tuple of float
         Loads the path must land on exactly (e.g. where results are compared).
     """
@@ -195,9 +207,6 @@ class PathOptions:
     shrink: float = 0.25
     easy_iterations: int = 5
     snap_iterations: int = 400
-    max_escapes: int = 3
-    escape_amplitude: float = 1e-3
-    marginal_eigenvalue: float = 1e-6
     stops: tuple[float, ...] = ()
 
 
@@ -209,26 +218,14 @@ class PathFailure(RuntimeError):
         self.steps = steps
 
 
-def _escape(problem, x, constraint, stability, newton, amplitude):
-    """Leave a saddle along its negative-curvature direction and minimize again.
-
-    Both signs and several step sizes are tried; the step is normalised so that its
-    largest component is ``amplitude`` (a deflection scale, e.g. the thickness).
-    Returns the lowest converged minimum reached, or None.
-    """
-    direction = constraint.T @ stability.vector
-    direction /= np.abs(direction).max()
-    energy, best = problem.energy(x), None
-    for scale in (1.0, 0.1, 10.0, 0.01):
-        for sign in (1.0, -1.0):
-            trial = x + sign * scale * amplitude * direction
-            if problem.energy(trial) < energy:
-                result = minimize(problem, trial, constraint, newton)
-                if result.converged and (best is None or result.energy < best.energy):
-                    best = result
-        if best is not None:
-            return best
-    return None
+def _prepend(first: SolveResult, then: SolveResult) -> None:
+    """Count ``first`` (a solve continued by ``then``) into ``then``: one solve of the step."""
+    for name in ("iterations", "factorizations", "negative_curvature_steps", "saddles"):
+        setattr(then, name, getattr(first, name) + getattr(then, name))
+    for name in ("energy_history", "residual_history", "decrement_history", "radius_history"):
+        setattr(then, name, getattr(first, name) + getattr(then, name))
+    for name in then.timing:
+        then.timing[name] += first.timing[name]
 
 
 def follow(
@@ -245,10 +242,11 @@ def follow(
 
     Every accepted step is converged, and the minimizer's convergence test implies a
     positive definite reduced tangent (its inertia is checked by the factorization).  A
-    saddle is left along its negative-curvature eigenvector.  When the followed minimum
-    disappears at a fold (the step has been cut below ``min_step``), the minimizer is
-    allowed to descend to the next minimum,
-    as a slowly loaded sheet snaps; that step is marked ``snap``.
+    saddle (e.g. the flat state of a perfect sheet) is left inside the solve, along a
+    negative-curvature direction of the tangent; such a step is marked ``snap``.  When
+    the followed minimum disappears at a fold and the solve fails even at ``min_step``,
+    the minimizer is allowed a longer descent to the next minimum, as a slowly loaded
+    sheet snaps; that step is marked ``snap`` too.
 
     ``start`` continues a path from a saved :class:`PathState` (``x0`` is then ignored);
     since the path is deterministic, a resumed run repeats the uninterrupted one exactly.
@@ -265,65 +263,53 @@ def follow(
         start = PathState([np.asarray(x0, float)], [0.0], options.first_step)
     states, loads, increment = list(start.states), list(start.loads), start.increment
     constraints = [constraint_at(loads[-1])]
-    factor = None
+    factor, resumed = None, 0
     if start.factor_state is not None:
+        resumed = 1
         factor = factorize(constraints[-1].reduce_matrix(problem.linearize(start.factor_state)[1]),
                            inertia=False)
     steps: list[Step] = []
-    cutbacks = 0
+    cutbacks, spent = 0, resumed
     stops = sorted(v for v in (*options.stops, load_max) if v > loads[-1])
     while loads[-1] < load_max * (1 - 1e-12):
         load = min(loads[-1] + increment, next(v for v in stops if v > loads[-1] + 1e-15))
         new = constraint_at(load)
+        spent += factor is None
         guess = predict(problem, states, loads, constraints, load, new, factor)
         result = minimize(problem, guess, new, newton)
-        snap, escapes, marginal = False, 0, False
-        while result.saddle:
-            if escapes == options.max_escapes:
-                raise PathFailure(f"saddle at load {load:.6g} could not be left", steps)
-            try:
-                stability = smallest_eigenpair(
-                    new.reduce_matrix(problem.linearize(result.x)[1])
-                )
-            except ValueError as err:
-                raise PathFailure(f"saddle at load {load:.6g}: {err}", steps) from None
-            escaped = _escape(
-                problem, result.x, new, stability, snap_newton, options.escape_amplitude
-            )
-            escapes += 1
-            if escaped is None and abs(stability.eigenvalue) < options.marginal_eigenvalue:
-                # A soft mode: no finite step along it lowers the energy, so the state is
-                # a minimum to higher order.  It is kept, flagged marginal, not stable.
-                marginal = True
-                break
-            if escaped is None:
-                raise PathFailure(
-                    f"no descent from the saddle at load {load:.6g} (smallest scaled tangent "
-                    f"eigenvalue {stability.eigenvalue:.3e})", steps)
-            result = escaped
-        if not result.converged and not marginal:
+        spent += result.factorizations
+        snap = result.negative_curvature_steps > 0
+        if not result.converged and result.saddles:
+            # The followed minimum has become a saddle at this load: descend on from where
+            # the solve left it, as a slowly loaded sheet snaps (a smaller increment would
+            # only find the fold again).
+            first, result = result, minimize(problem, result.x, new, snap_newton)
+            spent += result.factorizations
+            _prepend(first, result)
+        if not result.converged:
             if increment > options.min_step:
                 increment = max(increment * options.shrink, options.min_step)
                 cutbacks += 1
                 continue
             snap = True
             result = minimize(problem, guess, new, snap_newton)
+            spent += result.factorizations
             if not result.converged:
                 raise PathFailure(
                     f"no minimum found at load {load:.6g} after the fold: {result.reason}", steps
                 )
+        energy_before = problem.energy(guess) if snap else np.nan
         states, loads, constraints = states[-1:] + [result.x], loads[-1:] + [load], [new]
-        if snap or escapes:
+        if snap:
             # The predictor must not extrapolate across a jump between branches.
             states, loads = states[-1:], loads[-1:]
         if result.iterations <= options.easy_iterations:
             increment = min(increment * options.grow, options.max_step)
         factor = result.factor
         path = PathState(list(states), list(loads), increment, result.factor_x)
-        step = Step(load, result.x, result, cutbacks, escapes, snap or escapes > 0, path,
-                    marginal)
+        step = Step(load, result.x, result, cutbacks, snap, energy_before, spent, path)
         steps.append(step)
-        cutbacks = 0
+        cutbacks, spent = 0, 0
         if on_step is not None:
             on_step(step)
     return steps

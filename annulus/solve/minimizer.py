@@ -1,26 +1,38 @@
-"""Safeguarded Newton minimizer for the FvK energy under affine constraints.
+"""Trust-region Newton minimizer for the FvK energy under affine constraints.
 
-Each solve minimizes ``E(T y + g)`` over the reduced unknowns ``y``:
+Each solve minimizes ``E(T y + g)`` over the reduced unknowns ``y``.  Every iteration:
 
-1. assemble the reduced residual ``r = T^T R`` and tangent ``A = T^T K T``;
-2. factorize ``A`` (:func:`annulus.engine.linalg.factorize`) and solve ``A d = -r``; if
-   ``A`` is singular or not positive definite (which the factorization reports),
-   use the Levenberg–Marquardt shift ``A + mu D``, ``D = diag|A|``, raising ``mu``
-   by decades until the shifted matrix is positive definite, so that ``d`` is a
-   descent direction;
-3. backtrack along ``d`` until the Armijo condition holds;
-4. minimize exactly over the membrane unknowns at the new deflection
-   (``problem.relax``), which can only lower the energy further.
+1. assembles the reduced residual ``r = T^T R`` and tangent ``A = T^T K T`` and
+   factorizes ``A`` once (:func:`annulus.engine.linalg.factorize`, ``P^T A P = L D L^T``);
+2. chooses a step ``p`` inside the trust region ``||p||_S <= radius``, with the
+   energy norm ``||p||_S^2 = sum_i |A_ii| p_i^2``:
+
+   - ``A`` positive definite: the Newton step ``-A^{-1} r``, shortened to the radius
+     if it is longer;
+   - ``A`` indefinite (negative pivots in ``D``): the better, by the quadratic model
+     ``m(p) = r.p + p.A p / 2``, of the modified Newton step ``-B^{-1} r`` with
+     ``B = P L |D| L^T P^T`` (Gill & Murray), the step of length ``radius`` along the
+     negative-curvature direction ``z = P L^{-T} e_k`` (``z.A z = d_k < 0``; Moré &
+     Sorensen 1979), and their sum, each cut to the radius;
+
+3. minimizes exactly over the membrane unknowns at the trial deflection
+   (``problem.relax``), then accepts the trial if the reduction ratio
+   ``(E - E_trial) / -m(p)`` exceeds ``eta``, and updates the radius from that ratio
+   (Nocedal & Wright 2006, Algorithm 4.1; Conn, Gould & Toint 2000, ch. 6).
+
+A saddle or a flat soft mode is therefore left along a negative-curvature direction,
+by a step the ratio sizes, within the solve.  The radius starts infinite, so the
+common case (a positive definite tangent and full Newton steps) is plain Newton
+with one factorization per iteration.  Only a singular ``A`` (a zero pivot) costs
+more: then ``A + mu diag|A|`` is factorized with ``mu`` raised by decades.
 
 Convergence is judged in energy units, so it does not depend on how the DOFs
 are scaled: the Newton decrement ``lambda^2 = -r . d`` and the
 diagonally scaled residual ``rho^2 = sum r_i^2 / A_ii`` must both fall below
-``energy_tol * max(|E|, energy_scale)``.  The minimizer never reports an
-unconverged state as converged: every exit other than that test sets
-``converged = False`` with a reason.  Convergence requires an unshifted step, so
-a converged state has a positive definite reduced tangent: it is a certified
-strict local minimum.  A stationary point with an indefinite tangent is
-returned with ``saddle = True``.
+``energy_tol * max(|E|, energy_scale)``, at an unmodified factorization with zero
+negative pivots.  A converged state therefore has a positive definite reduced
+tangent: it is a certified strict local minimum.  Every other exit sets
+``converged = False`` with a reason.
 """
 
 from __future__ import annotations
@@ -33,7 +45,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..engine.constraints import AffineConstraint
-from ..engine.linalg import Factorization, factorize
+from ..engine.linalg import Factorization, factorize, modified_solve, negative_curvature_direction
 
 
 class EnergyProblem(Protocol):
@@ -64,21 +76,29 @@ class NewtonOptions:
         Energy (J) below which ``|E|`` is not trusted as a reference; the test uses
         ``max(|E|, energy_scale)``.  Choose it a few decades below the expected energy.
     max_iterations : int
-        Newton iterations (linear solves) before giving up.
+        Iterations (assemblies and factorizations of the tangent) before giving up.
     max_shifts : int
-        Levenberg–Marquardt shift increases per iteration before giving up.
-    armijo : float
-        Sufficient-decrease constant of the line search.
-    min_step : float
-        Smallest line-search step before giving up.
+        Shift increases for a singular tangent before giving up.
+    eta : float
+        Smallest reduction ratio at which a trial step is accepted.
+    min_radius : float
+        Trust radius, relative to ``sqrt(max(|E|, energy_scale))``, below which the solve
+        gives up.
+    extrapolate : float
+        Reduction ratio above which an accepted step is tried at 2, 4 and 8 times its
+        length (energy evaluations only), keeping the lowest energy.
+    relax : bool
+        Minimize over the membrane unknowns at every trial (``problem.relax``).
     """
 
     energy_tol: float = 1e-10
     energy_scale: float = 0.0
-    max_iterations: int = 60
+    max_iterations: int = 30
     max_shifts: int = 12
-    armijo: float = 1e-4
-    min_step: float = 1e-8
+    eta: float = 1e-4
+    min_radius: float = 1e-10
+    extrapolate: float = 1.1
+    relax: bool = True
 
 
 @dataclass
@@ -92,24 +112,31 @@ class SolveResult:
     converged : bool
         True only when the convergence test passed.
     iterations : int
-        Newton iterations (linear solves) taken.
+        Iterations (assemblies of the tangent) taken.
+    factorizations : int
+        Factorizations of the reduced tangent (or of its shifted form) computed.
     reason : str
         Why the solve stopped.
-    energy_history, residual_history, decrement_history : list of float
-        Energy, scaled residual ``rho^2`` and decrement ``lambda^2`` at each iterate.
-    shifts : list of float
-        Levenberg–Marquardt shift ``mu`` used at each iteration (0 for a pure Newton step).
+    energy_history, residual_history : list of float
+        Energy and scaled residual ``rho^2`` at each iterate.
+    decrement_history : list of float
+        Newton decrement ``lambda^2`` at each iterate with a positive definite tangent.
+    radius_history : list of float
+        Trust radius of each trial step (``inf`` until a step is rejected or a
+        negative-curvature step is needed).
+    negative_curvature_steps : int
+        Accepted steps taken where the tangent was indefinite.
+    saddles : int
+        Iterates that were stationary (``rho^2`` within the tolerance) with an indefinite
+        tangent, i.e. saddles, each left along negative curvature.
     timing : dict
         Wall seconds spent in ``assembly`` and ``solve``.
     negative_eigenvalues : int
-        Negative eigenvalues of the reduced tangent at the last iterate: 0 at a converged
-        state, which is therefore a certified local minimum; the exact count (inertia of
-        the factorization) at a stationary saddle; -1 there if the tangent is singular;
-        1 ("at least one") at other exits.
-    saddle : bool
-        True when the solve stopped at a stationary point whose tangent is indefinite.
+        Negative eigenvalues of the reduced tangent at the last factorized iterate (the
+        inertia of its factorization): 0 at a converged state, which is therefore a
+        certified local minimum; -1 if that tangent is singular.
     factor, factor_x : Factorization, ndarray
-        At convergence, the (positive definite) factorization of the last Newton
+        At convergence, the (positive definite) factorization of the last
         iteration and the state it was computed at, for reuse by a predictor.
     """
 
@@ -117,13 +144,15 @@ class SolveResult:
     converged: bool
     iterations: int
     reason: str
+    factorizations: int = 0
     energy_history: list[float] = field(default_factory=list)
     residual_history: list[float] = field(default_factory=list)
     decrement_history: list[float] = field(default_factory=list)
-    shifts: list[float] = field(default_factory=list)
+    radius_history: list[float] = field(default_factory=list)
+    negative_curvature_steps: int = 0
+    saddles: int = 0
     timing: dict[str, float] = field(default_factory=lambda: {"assembly": 0.0, "solve": 0.0})
     negative_eigenvalues: int = -1
-    saddle: bool = False
     factor: Factorization | None = field(default=None, repr=False)
     factor_x: np.ndarray | None = field(default=None, repr=False)
 
@@ -133,33 +162,61 @@ class SolveResult:
         return self.energy_history[-1] if self.energy_history else float("nan")
 
 
-def _descent_direction(
-    A: sp.csr_matrix, r: np.ndarray, options: NewtonOptions, last_shift: float
-) -> tuple[np.ndarray | None, float, int, Factorization | None]:
-    """Newton direction, or a Levenberg–Marquardt direction where ``A`` is not positive definite.
+def _factorize(A: sp.csr_matrix, diag: np.ndarray, options: NewtonOptions
+               ) -> tuple[Factorization | None, float, int]:
+    """Factorize ``A`` with its inertia; a singular ``A`` is shifted by ``mu diag|A|``.
 
-    The first shift tried is a tenth of the last one that worked (``last_shift``), so a
-    run of indefinite tangents does not repeat the whole ladder of factorizations.
-    Returns the direction (None on failure), the shift used, and 0 if the unshifted ``A``
-    is positive definite, else 1 (its exact inertia is computed only where reported).
+    Returns the factorization (None when every shift failed), the shift used and the
+    number of factorizations computed.
     """
-    diag = np.abs(A.diagonal())
-    diag[diag == 0.0] = 1.0
+    factor = factorize(A)
+    if factor is not None:
+        return factor, 0.0, 1
     D = sp.diags(diag)
-    mu, inertia = 0.0, -1
-    for attempt in range(options.max_shifts + 1):
-        shifted = A + mu * D if mu else A
-        factor = factorize(shifted, inertia=False)
-        if attempt == 0:
-            # 0 when positive definite; the count of an indefinite A is taken only
-            # where it is reported (a stationary point), see minimize.
-            inertia = 0 if factor is not None else 1
+    mu = 1e-10
+    for attempt in range(options.max_shifts):
+        factor = factorize(A + mu * D)
         if factor is not None:
-            d = factor.solve(-r)
-            if np.all(np.isfinite(d)) and r @ d < 0.0:
-                return d, mu, inertia, factor
-        mu = max(1e-8, 0.1 * last_shift) if attempt == 0 else 10.0 * mu
-    return None, mu, inertia, None
+            return factor, mu, attempt + 2
+        mu *= 10.0
+    return None, mu, options.max_shifts + 1
+
+
+def _truncated(p: np.ndarray, weights: np.ndarray, radius: float) -> np.ndarray:
+    length = float(np.sqrt(p @ (weights * p)))
+    return p * (radius / length) if length > radius else p
+
+
+def _model(A: sp.csr_matrix, r: np.ndarray, p: np.ndarray) -> float:
+    """Decrease ``-m(p) = -(r.p + p.A p / 2)`` predicted by the quadratic model."""
+    return float(-(r @ p) - 0.5 * p @ (A @ p))
+
+
+def _curvature_directions(r, factor, weights, norm):
+    """Modified Newton step ``-B^{-1} r`` and unit (``||z||_S = 1``) descent-signed ``z``."""
+    d = modified_solve(factor, -r, floor=1e-8 * weights.max())
+    z = negative_curvature_direction(factor, weights)
+    z /= np.sqrt(z @ (norm * z))
+    return d, (-z if r @ z > 0.0 else z)
+
+
+def _negative_curvature_step(A, r, directions, weights, radius):
+    """The best step by the model among the modified Newton step, ``radius z`` and their sum."""
+    d, z = directions
+    d = _truncated(d, weights, radius)
+    candidates = (d, radius * z, _truncated(d + radius * z, weights, radius))
+    return max(candidates, key=lambda p: _model(A, r, p))
+
+
+def _trial(problem, constraint, y, p, relax):
+    """The trial ``y + p`` (membrane-relaxed), its full state and its energy."""
+    y_trial = y + p
+    x_trial = constraint.expand(y_trial)
+    if relax:
+        columns, eta = problem.relax(x_trial, constraint)
+        y_trial[columns] += eta
+        x_trial = constraint.expand(y_trial)
+    return y_trial, x_trial, problem.energy(x_trial)
 
 
 def minimize(
@@ -173,7 +230,7 @@ def minimize(
     Parameters
     ----------
     problem : EnergyProblem
-        Supplies ``energy(x)`` and ``linearize(x) -> (R, K)``.
+        Supplies ``energy(x)``, ``linearize(x) -> (R, K)`` and ``relax``.
     x0 : ndarray
         Starting state; it is projected onto the constraint first.
     constraint : AffineConstraint
@@ -184,89 +241,122 @@ def minimize(
     Returns
     -------
     SolveResult
-        Final state and histories; ``converged`` is False on any failure.
+        Final state and histories; ``converged`` is False on any failure.  The energy
+        never rises above that of the projected start.
     """
     options = options or NewtonOptions()
     y = constraint.restrict(np.asarray(x0, dtype=float))
     x = constraint.expand(y)
     result = SolveResult(x=x, converged=False, iterations=0, reason="")
     energy = problem.energy(x)
-    last_shift = 0.0
+    radius = np.inf
+    # The relaxation re-solves the membrane unknowns after every trial, so the trust
+    # region bounds only the others: it is a trust region for the reduced energy
+    # min_u E(u, w), whose Hessian (the Schur complement of the positive definite
+    # membrane block) has the same inertia as A.
+    relaxed = problem.relax(x, constraint)[0] if options.relax else np.array([], dtype=int)
     for _ in range(options.max_iterations):
         tic = time.perf_counter()
         R, K = problem.linearize(x)
         r, A = constraint.reduce(R), constraint.reduce_matrix(K)
         result.timing["assembly"] += time.perf_counter() - tic
+        result.iterations += 1
+        result.energy_history.append(energy)
         if not (np.isfinite(energy) and np.all(np.isfinite(r))):
             result.reason = "non-finite energy or residual"
             return result
         diag = np.abs(A.diagonal())
-        rho2 = float(np.sum(r**2 / np.where(diag > 0.0, diag, 1.0)))
-        tic = time.perf_counter()
-        d, mu, inertia, factor = _descent_direction(A, r, options, last_shift)
-        last_shift = mu
-        result.negative_eigenvalues = inertia
-        result.timing["solve"] += time.perf_counter() - tic
-        result.iterations += 1
-        result.energy_history.append(energy)
+        weights = np.where(diag > 0.0, diag, 1.0)
+        rho2 = float(np.sum(r**2 / weights))
+        norm = weights.copy()
+        norm[relaxed] = 0.0
         result.residual_history.append(rho2)
-        if d is None:
-            result.reason = "no descent direction: factorization failed at every shift"
+        unit = max(abs(energy), options.energy_scale)
+        tolerance = options.energy_tol * unit
+        round_off = 1e3 * np.finfo(float).eps * unit
+        tic = time.perf_counter()
+        factor, mu, count = _factorize(A, weights, options)
+        result.factorizations += count
+        if factor is None:
+            result.timing["solve"] += time.perf_counter() - tic
+            result.reason = ("singular tangent: a rigid or mechanism mode is not "
+                             "constrained (no shift made it factorizable)")
             return result
-        decrement = float(-(r @ d))
-        result.decrement_history.append(decrement)
-        result.shifts.append(mu)
-        tolerance = options.energy_tol * max(abs(energy), options.energy_scale)
-        if mu > 0.0 and rho2 <= tolerance:
-            result.x = x
-            result.energy_history.append(energy)
-            full = factorize(A)
-            inertia = full.negative_pivots if full is not None else -1
-            result.negative_eigenvalues = inertia
-            if inertia < 0:
-                result.reason = ("singular tangent at a stationary point: a rigid or "
-                                 "mechanism mode is not constrained")
+        if mu and rho2 <= tolerance:
+            result.timing["solve"] += time.perf_counter() - tic
+            result.reason = ("singular tangent at a stationary point: a rigid or mechanism "
+                             "mode is not constrained")
+            return result
+        indefinite = factor.negative_pivots > 0
+        result.saddles += indefinite and rho2 <= tolerance
+        result.negative_eigenvalues = -1 if mu else factor.negative_pivots
+        newton = None if indefinite else factor.solve(-r)
+        if indefinite:
+            directions = _curvature_directions(r, factor, weights, norm)
+            if not np.isfinite(radius):
+                # The first radius: the modified Newton step's length, or a small fraction
+                # of the energy's own scale at a stationary saddle, where that step vanishes
+                # (a unit energy norm when no scale is known).
+                length = float(np.sqrt(directions[0] @ (norm * directions[0])))
+                radius = max(length, 1e-3 * (np.sqrt(unit) if unit > 0.0 else 1.0))
+        result.timing["solve"] += time.perf_counter() - tic
+        if newton is not None:
+            decrement = float(-(r @ newton))
+            result.decrement_history.append(decrement)
+            if mu == 0.0 and decrement <= tolerance and rho2 <= tolerance:
+                # The converged pure Newton step is taken too: it costs nothing more and
+                # squares the remaining error.
+                x_new = constraint.expand(y + newton)
+                energy_new = problem.energy(x_new)
+                result.factor, result.factor_x = factor, x
+                if np.isfinite(energy_new) and energy_new <= energy + tolerance:
+                    x, energy = x_new, energy_new
+                result.x, result.converged, result.reason = x, True, "converged"
+                result.energy_history.append(energy)
                 return result
-            # Stationary but not a minimum: only a negative-curvature step can leave it.
-            result.saddle = True
-            result.reason = f"saddle: stationary with {inertia} negative tangent eigenvalues"
-            return result
-        x_factored = x
-        if mu == 0.0 and decrement <= tolerance and rho2 <= tolerance:
-            # A converged pure Newton step is taken too: it costs nothing more and
-            # squares the remaining error.
-            y_new = y + d
-            x_new = constraint.expand(y_new)
-            energy_new = problem.energy(x_new)
-            if np.isfinite(energy_new) and energy_new <= energy + tolerance:
-                y, x, energy = y_new, x_new, energy_new
-            result.x, result.converged, result.reason = x, True, "converged"
-            result.factor, result.factor_x = factor, x_factored
-            result.energy_history.append(energy)
-            return result
-        step, accepted = 1.0, False
-        round_off = 1e3 * np.finfo(float).eps * max(abs(energy), options.energy_scale)
-        while step >= options.min_step:
-            x_trial = constraint.expand(y + step * d)
-            energy_trial = problem.energy(x_trial)
-            if np.isfinite(energy_trial) and (
-                energy_trial <= energy - options.armijo * step * decrement
-                # Below round-off the energy cannot rank the trial: accept the full step.
-                or (step == 1.0 and decrement <= round_off and energy_trial <= energy + round_off)
-            ):
-                accepted = True
+        # Trials at this factorization, the radius shrinking until one is accepted.
+        while True:
+            result.radius_history.append(radius)
+            if indefinite:
+                p = _negative_curvature_step(A, r, directions, norm, radius)
+            else:
+                p = _truncated(newton, norm, radius)
+            decrease = _model(A, r, p)
+            y_trial, x_trial, energy_trial = _trial(problem, constraint, y, p, options.relax)
+            actual = energy - energy_trial
+            if not np.isfinite(energy_trial):
+                ratio = -1.0
+            elif decrease <= round_off:
+                # Below round-off the energy cannot rank the trial: accept it unless it rises.
+                ratio = 1.0 if actual >= -round_off else -1.0
+            else:
+                ratio = actual / decrease
+            length = float(np.sqrt(p @ (norm * p)))
+            if ratio < 0.25:
+                radius = 0.25 * length
+            elif ratio > 0.75 and length >= 0.99 * radius:
+                radius = 2.0 * radius
+            if ratio > options.eta:
+                if ratio > options.extrapolate or (indefinite and ratio > 0.75):
+                    # The energy falls faster than the model says (a softening valley, as
+                    # near a fold), or along negative curvature, where the model has no
+                    # minimum: try multiples of the step before refactorizing.
+                    for k in (2.0, 4.0, 8.0):
+                        longer = _trial(problem, constraint, y, k * p, options.relax)
+                        if not longer[2] < energy_trial:
+                            break
+                        y_trial, x_trial, energy_trial = longer
+                        radius = max(radius, k * length)
+                y, x, energy = y_trial, x_trial, energy_trial
+                result.x = x
+                result.negative_curvature_steps += indefinite
                 break
-            step *= 0.5
-        if not accepted:
-            result.x = x
-            result.reason = f"line search failed (step < {options.min_step:g})"
-            return result
-        y = y + step * d
-        columns, eta = problem.relax(x_trial, constraint)
-        y[columns] += eta
-        x = constraint.expand(y)
-        energy = problem.energy(x)
-        result.x = x
+            if radius < options.min_radius * np.sqrt(unit):
+                result.x = x
+                result.energy_history.append(energy)
+                result.reason = (f"trust region collapsed (radius {radius:.3g}) with "
+                                 f"{factor.negative_pivots} negative tangent eigenvalues")
+                return result
     result.x = x
     result.energy_history.append(energy)
     result.reason = f"no convergence in {options.max_iterations} iterations"
