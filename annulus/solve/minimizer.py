@@ -5,7 +5,8 @@ Each solve minimizes ``E(T y + g)`` over the reduced unknowns ``y``.  Every iter
 1. assembles the reduced residual ``r = T^T R`` and tangent ``A = T^T K T`` and
    factorizes ``A`` once (:func:`annulus.engine.linalg.factorize`, ``P^T A P = L D L^T``);
 2. chooses a step ``p`` inside the trust region ``||p||_S <= radius``, with the
-   energy norm ``||p||_S^2 = sum_i |A_ii| p_i^2``:
+   energy norm ``||p||_S^2 = sum_i |A_ii| p_i^2`` over the unknowns that the membrane
+   relaxation (step 3) does not re-solve:
 
    - ``A`` positive definite: the Newton step ``-A^{-1} r``, shortened to the radius
      if it is longer;
@@ -18,7 +19,9 @@ Each solve minimizes ``E(T y + g)`` over the reduced unknowns ``y``.  Every iter
 3. minimizes exactly over the membrane unknowns at the trial deflection
    (``problem.relax``), then accepts the trial if the reduction ratio
    ``(E - E_trial) / -m(p)`` exceeds ``eta``, and updates the radius from that ratio
-   (Nocedal & Wright 2006, Algorithm 4.1; Conn, Gould & Toint 2000, ch. 6).
+   (Nocedal & Wright 2006, Algorithm 4.1; Conn, Gould & Toint 2000, ch. 6); a step
+   whose ratio shows the energy falling faster than the model (or any good step along
+   negative curvature) is also tried at 2, 4 and 8 times its length.
 
 A saddle or a flat soft mode is therefore left along a negative-curvature direction,
 by a step the ratio sizes, within the solve.  The radius starts infinite, so the
