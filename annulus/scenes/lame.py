@@ -116,7 +116,7 @@ class Lame(AnnularSheet):
         """
         scene = self.scene
         options = PathOptions(**{"first_step": scene.first_step, "max_step": scene.max_step,
-                                 "escape_amplitude": scene.t, **path_options})
+                                 **path_options})
         newton = NewtonOptions(energy_scale=1e-6 * scene.material.B)
         x0 = self.initial_state(newton) if start is None else self.reference_state()
         return follow(self.problem, self.constraint, self.tau_max, x0, options, newton,
