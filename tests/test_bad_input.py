@@ -185,7 +185,7 @@ def test_a_mesh_too_large_to_set_up_is_one_line(tmp_path, capsys, monkeypatch):
     def too_large(scene):
         raise MemoryError
 
-    monkeypatch.setattr(simulation, "InnerLame", too_large)
+    monkeypatch.setattr(simulation, "discretize", too_large)
     out = tmp_path / "never"
     assert main(RUN + ["--n-theta", "4800000", "--out", str(out)]) == 1
     err = capsys.readouterr().err

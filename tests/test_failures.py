@@ -89,7 +89,7 @@ def test_failed_run_marks_the_result_incomplete(tmp_path, monkeypatch):
             self.problem.element_energies = self.problem.problem.element_energies
             self.problem.fields = self.problem.problem.fields
 
-    monkeypatch.setattr(simulation, "InnerLame", Failing)
+    monkeypatch.setattr(simulation, "discretize", Failing)
     scene = Scene(**SMALL, delta_max=0.004, max_step=5e-4)
     record = simulation.run_scene(scene, tmp_path / "run")
     assert record["status"] == "failed" and "non-finite" in record["reason"]
