@@ -43,7 +43,7 @@ def _validate_cylinder(args: argparse.Namespace) -> int:
         raise UsageError(str(err)) from None
     if args.t >= 1.0:
         raise UsageError(f"t (thickness) must be < the sheet width 1 m, got {args.t}")
-    out = run(CylinderCase(material=material, membrane_order=args.order))
+    out = run(CylinderCase(material=material, membrane_order=args.order, bending=args.bending))
     record = {
         "energy": out.energy,
         "exact": out.exact,
@@ -60,6 +60,29 @@ def _validate_cylinder(args: argparse.Namespace) -> int:
         print(f"exact      {out.exact:.9e} J   (B kappa^2 L b / 2)")
         print(f"rel_error  {out.rel_error:+.3e}")
         print(f"wall_s     {out.wall_s:.2f}")
+    return 0
+
+
+def _validate_plate(args: argparse.Namespace) -> int:
+    from validation.plate import run
+
+    from .engine.material import Material
+
+    try:
+        material = Material(E=1e6, nu=args.nu, t=1e-2)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    if args.n < 2:
+        raise UsageError(f"--n must be >= 2 elements per side, got {args.n}")
+    out = run(args.bending, args.bc, args.n, material)
+    record = out.record(material)
+    if args.json:
+        print(json.dumps(record))
+    else:
+        print(f"w_center_coefficient  {out.w_center_coefficient:.8e}   (w_c D / (q a^4))")
+        print(f"reference             {out.reference:.8e}   ({record['reference_source']})")
+        print(f"rel_error             {out.rel_error:+.3e}")
+        print(f"dofs {out.dofs}, wall_s {out.wall_s:.2f}")
     return 0
 
 
@@ -82,6 +105,7 @@ _RUN_FLAGS = {
     "w": float, "t": float, "E": float, "nu": float, "delta_max": float,
     "imperfection": str, "amplitude": float, "seed": int, "n_r": int, "n_theta": int,
     "grading": float, "sector": int, "elements_per_wavelength": int,
+    "bending": str,
 }
 
 
@@ -169,6 +193,9 @@ def _bench(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``annulus`` command."""
     from .engine.material import PAPER_POISSON_RATIO, PAPER_YOUNG_MODULUS
+    from .engine.space import BENDING_ELEMENTS
+
+    BENDING = tuple(BENDING_ELEMENTS)
 
     parser = _Parser(prog="annulus", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -180,8 +207,18 @@ def build_parser() -> argparse.ArgumentParser:
     cylinder.add_argument("--t", type=_finite, default=1e-3, help="thickness (m)")
     cylinder.add_argument("--E", type=_finite, default=PAPER_YOUNG_MODULUS, help="Young modulus")
     cylinder.add_argument("--order", type=int, choices=(1, 2, 3), default=3, help="membrane order")
+    cylinder.add_argument("--bending", choices=BENDING, default="morley", help="bending element")
     cylinder.add_argument("--json", action="store_true", help="print one JSON object")
     cylinder.set_defaults(handler=_validate_cylinder)
+
+    plate = cases.add_parser("plate", help="uniformly loaded unit square, linear Kirchhoff")
+    plate.add_argument("--bending", choices=BENDING, default="dkt", help="bending element")
+    plate.add_argument("--bc", choices=("clamped", "simple"), default="clamped",
+                       help="edge condition")
+    plate.add_argument("--nu", type=_finite, default=0.3, help="Poisson ratio")
+    plate.add_argument("--n", type=int, default=16, help="elements per side")
+    plate.add_argument("--json", action="store_true", help="print one JSON object")
+    plate.set_defaults(handler=_validate_plate)
 
     predict = commands.add_parser("model", help="cone-triangle predictions for (w, m, delta)")
     predict.add_argument("--w", type=_finite, required=True, help="annulus width")

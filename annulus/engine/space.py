@@ -24,12 +24,17 @@ from skfem import (
     MeshTri,
 )
 
+from .dkt import ElementTriDKT
+
 #: Bending elements by name, with the quadrature order used with them.
 #: Morley (quadratic, non-conforming) is the default; Argyris (quintic, C1-conforming)
-#: is the conforming reference.  Orders are chosen so that the FvK energy of a
-#: P3 membrane with Morley bending, a quartic polynomial, is integrated exactly.
+#: is the conforming reference; DKT (vertex DOFs, P2 discrete gradient,
+#: :mod:`annulus.engine.dkt`) is the engineering thin-plate triangle.  Orders are
+#: chosen so that the FvK energy of a P3 membrane is integrated exactly: a quartic
+#: with Morley's P1 slopes, a polynomial of degree 8 with the P2 slopes of DKT.
 BENDING_ELEMENTS: dict[str, tuple[type, int]] = {
     "morley": (ElementTriMorley, 4),
+    "dkt": (ElementTriDKT, 8),
     "argyris": (ElementTriArgyris, 8),
 }
 
@@ -113,6 +118,6 @@ class FvKSpace:
         """L2 projection of ``fun(x) -> (npoints,)`` onto the bending space.
 
         Exact, to round-off, for a ``fun`` that lies in the space (e.g. any
-        quadratic for Morley), which is how boundary values are built.
+        quadratic for Morley and DKT), which is how boundary values are built.
         """
         return self.bending_basis.project(fun)

@@ -59,7 +59,7 @@ class InnerLame:
         self.columns = scene.n_theta // self.copies
         self.mesh = annulus(scene.w, scene.n_r, self.columns, scene.grading,
                             sector=None if self.copies == 1 else self.angle)
-        self.space = FvKSpace(self.mesh, scene.membrane_order)
+        self.space = FvKSpace(self.mesh, scene.membrane_order, scene.bending)
         self.radii = np.unique(np.round(np.hypot(*self.mesh.p), 12))
         ub, wb = self.space.membrane_basis, self.space.bending_basis
         inner = self.mesh.facets_satisfying(lambda p: np.hypot(p[0], p[1]) < 1.0 + 1e-9)

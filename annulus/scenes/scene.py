@@ -21,6 +21,9 @@ MIN_ELEMENTS_PER_WAVELENGTH = 6
 #: representative sample (w = 1, t = 6.67e-4, m = 25) is within 1 % of a 48-element
 #: reference at Delta = 0.2 (``annulus bench``, docs/performance.md).
 ONE_PERCENT_RESOLUTION = 24
+#: Bending elements a scene can use, and those whose DOFs the cyclic ties of a sector know.
+SCENE_BENDING_ELEMENTS = ("morley", "dkt", "argyris")
+SECTOR_BENDING_ELEMENTS = ("morley", "dkt")
 
 
 @dataclass(frozen=True)
@@ -49,6 +52,9 @@ class Scene:
         Radial grading toward the inner rim, in [0, 1).
     membrane_order : int
         Lagrange order of the membrane (3: no membrane locking, docs/theory.md).
+    bending : str
+        Bending element, a key of :data:`annulus.engine.space.BENDING_ELEMENTS`
+        (``"morley"``, ``"dkt"``; docs/elements.md compares them).
     first_step, max_step : float
         First and largest contraction increment.
     elements_per_wavelength : int, optional
@@ -76,6 +82,7 @@ class Scene:
     n_theta: int = 192
     grading: float = 0.0
     membrane_order: int = 3
+    bending: str = "morley"
     first_step: float = 1e-4
     max_step: float = 0.02
     elements_per_wavelength: int | None = None
@@ -87,6 +94,10 @@ class Scene:
             if isinstance(value, float) and not math.isfinite(value):
                 raise ValueError(f"{f.name} must be finite, got {value}")
         Material(self.E, self.nu, self.t)
+        if self.bending not in SCENE_BENDING_ELEMENTS:
+            raise ValueError(
+                f"bending must be one of {list(SCENE_BENDING_ELEMENTS)}, got {self.bending!r}"
+            )
         if self.w <= 0:
             raise ValueError(f"w (width) must be > 0, got {self.w}")
         if self.t >= self.w:
@@ -113,6 +124,9 @@ class Scene:
             object.__setattr__(self, "n_theta", n * mode)
             object.__setattr__(self, "n_r", max(2, round(n * self.w)))
         if self.sector is not None:
+            if self.bending not in SECTOR_BENDING_ELEMENTS:
+                raise ValueError(f"sector needs bending in {list(SECTOR_BENDING_ELEMENTS)} "
+                                 f"(cyclic ties of its DOFs), got {self.bending!r}")
             if mode is None:
                 raise ValueError("sector needs a 'mode M' imperfection: the symmetry is 2 pi / M")
             if self.sector < 1 or mode % self.sector or self.n_theta % (mode // self.sector):

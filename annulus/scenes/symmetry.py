@@ -3,7 +3,8 @@
 A sector ``0 <= theta <= Theta`` carries a cyclically symmetric state when every DOF
 on the cut ``theta = Theta`` equals its image on ``theta = 0``: deflections and Morley
 normal slopes are equal (up to the sign of the global edge orientation), and the
-in-plane displacements are rotated, ``u(Theta) = R(Theta) u(0)``.
+in-plane displacements and the DKT vertex gradients ``(w_x, w_y)`` are rotated,
+``u(Theta) = R(Theta) u(0)``.
 """
 
 from __future__ import annotations
@@ -48,6 +49,23 @@ def cyclic_ties(space: FvKSpace, angle: float) -> list[Tie]:
                                        ub.doflocs).items():
             ties.append((slave, np.array([masters[0][radius], masters[1][radius]]),
                          rotation[k]))
+    names = set(wb.elem.dofnames)
+    if names == {"u", "u_x", "u_y"}:
+        # DKT: the vertex gradient is a vector and turns with the sector, like u.
+        w_masters = [by_radius(wb.get_dofs(on_first).all(name), wb.doflocs)
+                     for name in ("u", "u_x", "u_y")]
+        for k, name in enumerate(("u", "u_x", "u_y")):
+            for radius, slave in by_radius(wb.get_dofs(on_second).all(name),
+                                           wb.doflocs).items():
+                if k == 0:
+                    masters, coefficients = [w_masters[0][radius]], np.array([1.0])
+                else:
+                    masters = [w_masters[1][radius], w_masters[2][radius]]
+                    coefficients = rotation[k - 1]
+                ties.append((space.n_u + slave, space.n_u + np.array(masters), coefficients))
+        return ties
+    if names != {"u", "u_n"}:
+        raise ValueError(f"cyclic ties know Morley and DKT DOFs, not {sorted(names)}")
     # Edge-normal DOF signs: a linear function whose normal derivative on the cut is +1.
     sign_first = space.project_w(lambda p: p[1])
     sign_second = space.project_w(lambda p: -s * p[0] + c * p[1])
