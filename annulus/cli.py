@@ -178,8 +178,12 @@ def _run(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from .bench import run_bench, run_stress
+    from .bench import run_bench, run_elements, run_stress
 
+    if args.elements:
+        report = run_elements(Path(args.out), quick=args.quick)
+        print(f"{args.out}/elements.md written ({len(report['rows'])} cases)")
+        return 0
     if args.stress:
         rows = run_stress(Path(args.out), quick=args.quick)
         failed = [r for r in rows if not all(r.get("checks", {"completes": False}).values())]
@@ -246,6 +250,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench = commands.add_parser("bench", help="benchmarks: run time against error")
     bench.add_argument("--quick", action="store_true", help="small cases (under 5 minutes)")
     bench.add_argument("--stress", action="store_true", help="the stress matrix (issue 6)")
+    bench.add_argument("--elements", action="store_true",
+                       help="the bending-element study (issue 12, docs/elements.md)")
     bench.add_argument("--out", default="bench", help="report folder")
     bench.set_defaults(handler=_bench)
     return parser

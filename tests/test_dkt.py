@@ -249,3 +249,39 @@ def test_cli_bad_bending_input(capsys, argv, needle):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert needle in err and len(err.strip().splitlines()) == 1
+
+
+def test_dkt_sector_run_equals_the_full_annulus():
+    """Cyclic symmetry with rotated vertex gradients: a one-wavelength sector is the full annulus.
+
+    Same fixed load steps as the Morley test in test_scene.py, so the same Newton path.
+    """
+    from annulus.observe.measurements import measure
+    from annulus.solve.continuation import PathOptions, follow
+
+    base = dict(w=0.5, t=5e-3, n_r=3, n_theta=48, imperfection="mode 6", amplitude=2.0,
+                bending="dkt")
+    options = PathOptions(first_step=1e-3, max_step=1e-3, escape_amplitude=base["t"])
+    records = []
+    for k in (None, 1):
+        setup = InnerLame(Scene(**base, sector=k))
+        newton = NewtonOptions(energy_scale=1e-6 * setup.scene.material.B)
+        steps = follow(setup.problem, setup.constraint, 0.003, setup.reference_state(),
+                       options, newton)
+        records.append((measure(setup, steps[-1].x, 0.003), setup.copies * steps[-1].solve.energy))
+    (full, energy_full), (part, energy_part) = records
+    assert energy_part == pytest.approx(energy_full, rel=1e-6)
+    assert part["alpha_out"] == pytest.approx(full["alpha_out"], rel=1e-6)
+    assert part["m"] == full["m"] == 6
+
+
+def test_run_with_dkt_records_the_element(tmp_path):
+    """`annulus run --bending dkt`: the scene key reaches the space, the record and the vtu."""
+    out = tmp_path / "dkt"
+    argv = ["run", "--w", "0.5", "--t", "5e-3", "--n-r", "3", "--n-theta", "48",
+            "--imperfection", "mode 6", "--amplitude", "2", "--delta-max", "0.004",
+            "--bending", "dkt", "--quiet", "--out", str(out)]
+    assert main(argv) == 0
+    record = json.loads((out / "result.json").read_text())
+    assert record["params"]["bending"] == "dkt" and record["status"] == "complete"
+    assert any(p.suffix == ".vtu" for p in out.iterdir())
