@@ -75,6 +75,9 @@ def scene_case(delta_max: float, report_at: float | None = None, **scene_kwargs)
     measure_s = [0.0]
 
     def on_step(step):
+        # follow() keeps its own reference for the next predictor; the list of steps need not
+        # keep every step's factorization alive (about 1 GB per 20 steps at 23k DOFs).
+        step.solve.factor = None
         if report_at is not None and "energy" not in marks and step.load >= report_at - 1e-12:
             t0 = time.perf_counter()
             marks.update(measure(setup, step.x, step.load), at=step.load)

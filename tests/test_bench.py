@@ -33,3 +33,24 @@ def test_stress_case_checks_and_report():
     assert "| tiny |" in text and "Failures: 0." in text
     broken = {**row, "checks": {**row["checks"], "finite": False}}
     assert "Failures: 1." in bench.stress_markdown([broken], [])
+
+
+def test_element_study_cases_and_report(tmp_path):
+    """The element study's case runner, error bookkeeping and report on tiny cases."""
+    cylinder = bench.element_case({"kind": "cylinder", "bending": "dkt", "order": 3,
+                                   "nx": 4, "ny": 2, "t": 1e-3})
+    assert cylinder["rel_error"] < 1e-8 and cylinder["dofs"] > 0
+    samples = [bench.element_case({"kind": "sample", "bending": "dkt", "order": 3, "n": n,
+                                   "t": bench.REPRESENTATIVE["t"], "delta": 0.002})
+               for n in (6, 8)]
+    assert all(0 < s["stretching_share_outer"] < 1 for s in samples)
+    report = {"machine": bench._machine(), "quick": True, "rows": [cylinder, *samples],
+              "load_average": (1.0, 1.0, 1.0), "wall_s": 1.0}
+    bench._element_errors(report)
+    assert report["reference"]["n"] == 8
+    expected = abs(samples[0]["energy_outer_at"] / samples[1]["energy_outer_at"] - 1)
+    assert samples[0]["energy_error"] == pytest.approx(expected)
+    text = bench.elements_markdown(report)
+    assert "| 0.001 | dkt+P3 | 4x2 |" in text and "reference" in text
+    bench._element_plots(report, tmp_path)
+    assert (tmp_path / "elements.png").exists()
