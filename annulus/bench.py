@@ -505,7 +505,7 @@ def elements_markdown(report: dict) -> str:
                          f"| failed: {r['error']} | | |")
             continue
         lines.append(f"| {r['t']:g} | {r['bending']}+P{r['order']} | {r['nx']}x{r['ny']} | "
-                     f"{r['dofs']} | {r['rel_error']:.2e} | {r['wall_s']:.2f} |")
+                     f"{int(r['dofs'])} | {r['rel_error']:.2e} | {r['wall_s']:.2f} |")
     ref = report.get("reference", {})
     lines += ["", "## Representative sample (w = 1, m = 25, one-wavelength sector), Delta = "
               f"{report['rows'][-1].get('delta', '')}", "",
@@ -523,7 +523,7 @@ def elements_markdown(report: dict) -> str:
         err = r.get("energy_error")
         err_text = "" if r["t"] != REPRESENTATIVE["t"] else (
             "reference" if err is None else f"{err:.2e}")
-        lines.append(f"{label} {r['dofs']} | {r['steps']} | {r['wall_s']:.1f} | "
+        lines.append(f"{label} {int(r['dofs'])} | {r['steps']} | {r['wall_s']:.1f} | "
                      f"{r['energy_outer_at']:.5e} | {err_text} | "
                      f"{100 * r['stretching_share_outer']:.2f} % |")
     lines += ["", "Fastest run within 1 % of the reference, per element: "
@@ -558,6 +558,7 @@ def _element_plots(report: dict, out: Path) -> None:
     left.set_xlabel("wall time (s)")
     left.set_ylabel("outer-region energy error")
     left.set_title("representative sample, Delta = 0.2")
+    right.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     right.set_xlabel("thickness t")
     right.set_ylabel("outer stretching share")
     right.set_title("thin limit, w = 1, m = 25, Delta = 0.2")
