@@ -14,6 +14,7 @@ from importlib import resources
 from pathlib import Path
 
 from ..engine.material import Material
+from ..engine.space import BENDING_ELEMENTS
 
 #: Fewest elements per wavelength 2 pi / m along the inner rim a scene accepts.
 MIN_ELEMENTS_PER_WAVELENGTH = 6
@@ -21,8 +22,8 @@ MIN_ELEMENTS_PER_WAVELENGTH = 6
 #: representative sample (w = 1, t = 6.67e-4, m = 25) is within 1 % of a 48-element
 #: reference at Delta = 0.2 (``annulus bench``, docs/performance.md).
 ONE_PERCENT_RESOLUTION = 24
-#: Bending elements a scene can use, and those whose DOFs the cyclic ties of a sector know.
-SCENE_BENDING_ELEMENTS = ("morley", "dkt", "argyris")
+#: Bending elements whose DOFs the cyclic ties of a sector know (a scene may use any of
+#: :data:`annulus.engine.space.BENDING_ELEMENTS` on the full annulus).
 SECTOR_BENDING_ELEMENTS = ("morley", "dkt")
 
 
@@ -94,9 +95,9 @@ class Scene:
             if isinstance(value, float) and not math.isfinite(value):
                 raise ValueError(f"{f.name} must be finite, got {value}")
         Material(self.E, self.nu, self.t)
-        if self.bending not in SCENE_BENDING_ELEMENTS:
+        if self.bending not in BENDING_ELEMENTS:
             raise ValueError(
-                f"bending must be one of {list(SCENE_BENDING_ELEMENTS)}, got {self.bending!r}"
+                f"bending must be one of {list(BENDING_ELEMENTS)}, got {self.bending!r}"
             )
         if self.w <= 0:
             raise ValueError(f"w (width) must be > 0, got {self.w}")
