@@ -12,6 +12,9 @@ import math
 import sys
 from collections.abc import Sequence
 
+#: Result folder of ``annulus run`` without ``--out``.
+DEFAULT_OUT = "runs/default"
+
 
 class UsageError(Exception):
     """Bad user input: reported as one line with exit code 2."""
@@ -43,7 +46,12 @@ def _validate_cylinder(args: argparse.Namespace) -> int:
         raise UsageError(str(err)) from None
     if args.t >= 1.0:
         raise UsageError(f"t (thickness) must be < the sheet width 1 m, got {args.t}")
-    out = run(CylinderCase(material=material, membrane_order=args.order, bending=args.bending))
+    try:
+        out = run(CylinderCase(material=material, membrane_order=args.order,
+                               bending=args.bending))
+    except RuntimeError as err:  # valid input the solver cannot roll up: a failure, not misuse
+        print(f"annulus: validate cylinder did not converge: {err}", file=sys.stderr)
+        return 1
     record = {
         "energy": out.energy,
         "exact": out.exact,
@@ -86,30 +94,203 @@ def _validate_plate(args: argparse.Namespace) -> int:
     return 0
 
 
+#: File types ``annulus model --surface`` writes (meshio; others need extra packages or
+#: refuse a triangle surface in 3-D).
+SURFACE_SUFFIXES = (".vtu", ".vtk", ".obj", ".ply", ".stl", ".off")
+
+
+def _surface_path(text: str):
+    """``--surface``: a file of a type in :data:`SURFACE_SUFFIXES`, in a folder that exists."""
+    from pathlib import Path
+
+    path = Path(text)
+    if path.suffix.lower() not in SURFACE_SUFFIXES:
+        raise UsageError(f"--surface {text}: unknown file type {path.suffix!r}; use one of "
+                         f"{', '.join(SURFACE_SUFFIXES)}")
+    if not path.parent.is_dir():
+        raise UsageError(f"--surface {text}: folder {path.parent} does not exist")
+    return path
+
+
+def _validate_disc(args: argparse.Namespace) -> int:
+    from validation.disc_buckling import run
+
+    try:
+        out = run(args.bc, args.nu, args.refinements)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    record = {"bc": out.bc, "nu": out.nu, "refinements": out.refinements,
+              "elements": out.elements, "coefficient": out.coefficient, "exact": out.exact,
+              "rel_error": out.rel_error, "wall_s": out.wall_s}
+    if args.json:
+        print(json.dumps(record))
+    else:
+        root = "j_{1,1}^2" if out.bc == "clamped" else "x^2, x J0(x) = (1 - nu) J1(x)"
+        print(f"coefficient {out.coefficient:.6f}   "
+              f"(N_cr a^2 / D, {out.elements} Morley triangles)")
+        print(f"exact       {out.exact:.6f}   ({root})")
+        print(f"rel_error   {out.rel_error:+.3e}")
+        print(f"wall_s      {out.wall_s:.2f}")
+    return 0
+
+
+def _validate_lame_threshold(args: argparse.Namespace) -> int:
+    from validation.lame_threshold import run
+
+    if not (args.w > 0 and args.n_r >= 2 and args.n_theta >= 8):
+        raise UsageError(f"need --w > 0, --n-r >= 2 and --n-theta >= 8, got {args.w}, "
+                         f"{args.n_r}, {args.n_theta}")
+    out = run(args.w, args.n_r, args.n_theta)
+    record = {"w": out.w, "tau_c": out.tau_c, "tau_c_exact": out.tau_c_exact,
+              "rel_error": out.rel_error, "hoop_stress_error": out.stress_error,
+              "wall_s": out.wall_s}
+    if args.json:
+        print(json.dumps(record))
+    else:
+        print(f"tau_c        {out.tau_c:.9f}   (FE membrane solution)")
+        print(f"tau_c_exact  {out.tau_c_exact:.9f}   (2 R^2 / (1 + R^2), R = 1 + w)")
+        print(f"rel_error    {out.rel_error:+.3e}")
+    return 0
+
+
 def _model(args: argparse.Namespace) -> int:
     import model
 
+    from .scenes.scene import check_contraction, check_sheet
+
     if args.m != int(args.m):
         raise UsageError(f"--m must be an integer wavenumber, got {args.m}")
+    surface = _surface_path(args.surface) if args.surface else None
     try:
+        check_contraction(args.delta)
+        if args.t is not None:
+            check_sheet(args.w, args.t, args.E, args.nu)
         record = model.predictions(args.delta, args.w, int(args.m), t=args.t, E=args.E, nu=args.nu)
-        if args.surface:
-            model.surface(args.delta, args.w, int(args.m)).write(args.surface)
+        shape = model.surface(args.delta, args.w, int(args.m)) if surface else None
     except ValueError as err:
         raise UsageError(str(err)) from None
+    if shape is not None:
+        try:
+            shape.write(surface)
+        except OSError as err:
+            raise UsageError(f"--surface {surface}: {err.strerror}") from None
     print(json.dumps(record) if args.json else model.format_predictions(record))
     return 0
 
 
+def _mode_range(text: str) -> range:
+    low, sep, high = text.partition("..")
+    if not sep or not low.strip().isdigit() or not high.strip().isdigit():
+        raise argparse.ArgumentTypeError(f"expected a wavenumber range A..B, got {text!r}")
+    low, high = int(low), int(high)
+    if not 2 <= low <= high:
+        raise argparse.ArgumentTypeError(
+            f"need 2 <= A <= B in A..B (m = 1, the tilt, is always reported), got {text!r}")
+    return range(low, high + 1)
+
+
+def _buckle(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .io import check_folder, write_vtu
+    from .scenes import buckling
+    from .scenes.scene import ONE_PERCENT_RESOLUTION, load_scene
+
+    overrides = {key: getattr(args, key) for key in ("w", "t", "E", "nu")}
+    try:
+        scene = load_scene(args.scene, overrides)
+        folder = None if args.out is None else check_folder(Path(args.out), args.overwrite)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    if folder is not None and (folder / "buckling.json").exists() and not args.overwrite:
+        raise UsageError(f"output folder {folder} holds another buckling analysis; "
+                         "pass --overwrite to replace it")
+    per_wavelength = scene.elements_per_wavelength or ONE_PERCENT_RESOLUTION
+    per_wavelength += per_wavelength % 2
+    material = scene.material
+    try:
+        modes = buckling.curve(scene.w, material, args.modes, scene.n_r, per_wavelength,
+                               scene.grading, scene.membrane_order)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    tilt = buckling.tilt(modes[0].strip, material)
+    critical = min(modes, key=lambda b: b.delta_c)
+    record = {
+        "modes": [{"m": b.m, "delta_c": b.delta_c, "overtones": b.higher.tolist()}
+                  for b in modes],
+        "critical": {"m": critical.m, "delta_c": critical.delta_c},
+        "tilt": {"m": 1, "delta_c": tilt.delta_c, "bending": tilt.bending,
+                 "geometric": tilt.geometric, "geometric_closed_form": tilt.closed_form},
+        "inputs": {"w": scene.w, "t": scene.t, "E": scene.E, "nu": scene.nu,
+                   "elements_per_wavelength": per_wavelength, "n_r_min": scene.n_r,
+                   "grading": scene.grading, "membrane_order": scene.membrane_order},
+    }
+    if folder is not None:
+        folder.mkdir(parents=True, exist_ok=True)
+        for b in modes:
+            points, triangles, w = buckling.display_mesh(b)
+            write_vtu(folder / f"mode_{b.m:03d}.vtu", points, triangles, w=w)
+        (folder / "buckling.json").write_text(json.dumps(record, indent=1))
+    if args.json:
+        print(json.dumps(record))
+        return 0
+    scale = 12.0 / scene.t**2  # lambda = Y' Delta_c / B, independent of t (docs/wavenumber.md)
+    print(f"m = 1 (tilt): Delta_c = 0; bending {tilt.bending:.2e} J, "
+          f"int N_xx dA = {tilt.geometric:.6g} J per unit Delta "
+          f"(closed form {tilt.closed_form:.6g})")
+    print(f"{'m':>4} {'delta_c':>12} {'12 delta_c/t^2':>15}")
+    for b in modes:
+        print(f"{b.m:>4} {b.delta_c:>12.5e} {b.delta_c * scale:>15.5g}")
+    print(f"critical m = {critical.m}, Delta_c = {critical.delta_c:.5e}"
+          + ("" if folder is None else f"; modes written to {folder}"))
+    return 0
+
+
 _RUN_FLAGS = {
-    "w": float, "t": float, "E": float, "nu": float, "delta_max": float,
-    "imperfection": str, "amplitude": float, "seed": int, "n_r": int, "n_theta": int,
-    "grading": float, "sector": int, "elements_per_wavelength": int,
-    "bending": str,
+    "w": (float, "annulus width (inner radii, m)"),
+    "t": (float, "thickness (m)"),
+    "E": (float, "Young's modulus (Pa)"),
+    "nu": (float, "Poisson ratio"),
+    "delta_max": (float, "final contraction Delta of the inner rim (inner radii)"),
+    "imperfection": (str, "'mode M', 'eigen M', 'eigen', 'random' or 'none'"),
+    "amplitude": (float, "imperfection amplitude (units of t)"),
+    "seed": (int, "seed of the random imperfection (>= 0)"),
+    "n_r": (int, "element rows across the width"),
+    "n_theta": (int, "element columns around the full circle"),
+    "grading": (float, "radial grading toward the inner rim, in [0, 1)"),
+    "sector": (int, "simulate this many wavelengths of a 'mode M' scene (cyclic symmetry)"),
+    "elements_per_wavelength": (int, "set n_theta = N M, n_r = N w from the mode M"),
+    "rim": (str, "inner-rim condition: 'inner-lame', 'clamped' or 'slip'"),
+    "bending": (str, "bending element: 'morley', 'dkt' or 'argyris' (docs/elements.md)"),
 }
 
 
+def _run_help(key: str, text: str, defaults: dict, one_percent: int) -> str:
+    if key in defaults and defaults[key] is not None:
+        return f"{text} (default: {defaults[key]})"
+    if key == "sector":
+        return f"{text}; without a mesh: {one_percent} elements per wavelength (default: off)"
+    return f"{text} (default: off)"
+
+
+class _Stop:
+    """SIGTERM (batch schedulers, ``timeout``) handled like Ctrl-C, and a stop that sticks.
+
+    The handler raises KeyboardInterrupt; should that be swallowed where Python cannot
+    raise (a finalizer, a C callback), the flag stops the run after the next accepted step.
+    """
+
+    def __init__(self) -> None:
+        self.requested = False
+
+    def __call__(self, signum, frame):
+        self.requested = True
+        raise KeyboardInterrupt
+
+
 def _run(args: argparse.Namespace) -> int:
+    import signal
+    import threading
     from pathlib import Path
 
     from .io import check_folder
@@ -120,23 +301,30 @@ def _run(args: argparse.Namespace) -> int:
     resume = None
     if args.resume is not None:
         given = [key for key, value in overrides.items() if value is not None]
-        if given or args.scene is not None:
-            raise UsageError(f"--resume continues a run with its own inputs; drop {given}")
+        if given or args.scene is not None or args.overwrite:
+            dropped = given + (["scene"] if args.scene else []) + (
+                ["--overwrite"] if args.overwrite else [])
+            raise UsageError(f"--resume continues a run with its own inputs; drop {dropped}")
+        if args.out is not None and Path(args.out).resolve() != Path(args.resume).resolve():
+            raise UsageError(f"--resume continues the run in its own folder {args.resume}; "
+                             f"drop --out {args.out}")
         folder = Path(args.resume)
         try:
             resume = load_checkpoint(folder)
             scene = load_scene(None, resume[0]["params"])
         except ValueError as err:
             raise UsageError(str(err)) from None
+        done = len(resume[0]["steps"])
     else:
+        notes: list[str] = []
         try:
-            scene = load_scene(args.scene, overrides)
+            scene = load_scene(args.scene, overrides, notes)
+            folder = check_folder(Path(args.out or DEFAULT_OUT), args.overwrite)
         except ValueError as err:
             raise UsageError(str(err)) from None
-        try:
-            folder = check_folder(Path(args.out), args.overwrite)
-        except ValueError as err:
-            raise UsageError(str(err)) from None
+        for note in notes:
+            print(f"annulus: {note}", file=sys.stderr)
+        done = 0
     bar = None
     if not args.quiet:
         from tqdm import tqdm
@@ -146,24 +334,39 @@ def _run(args: argparse.Namespace) -> int:
             "{l_bar}{bar}| Delta {n:.4f}/{total:.3f} [{elapsed}<{remaining}{postfix}]"))
 
     def progress(step, measured):
+        seen.append(step)
         if bar is not None:
             bar.update(step.load - bar.n)
-            bar.set_postfix(step=len(seen) + 1, newton=step.solve.iterations,
+            bar.set_postfix(step=done + len(seen), newton=step.solve.iterations,
                             E=f"{step.solve.energy:.3e}", m=measured["m"])
-        seen.append(step)
+        if stop.requested:
+            raise KeyboardInterrupt
 
     seen: list = []
+    stop = _Stop()
+    main_thread = threading.current_thread() is threading.main_thread()  # signal's requirement
+    previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGTERM, signal.SIGINT)
+                if main_thread and signal.getsignal(sig) is not signal.SIG_IGN}
     try:
         record = run_scene(scene, folder, overwrite=args.overwrite, progress=progress,
                            resume=resume)
     except KeyboardInterrupt:
         if bar is not None:
             bar.close()
-        print(f"annulus: interrupted; the accepted steps are saved in {folder}; "
-              f"continue with: annulus run --resume {folder}", file=sys.stderr)
+        if done + len(seen) == 0:
+            print("annulus: interrupted before the first step was accepted; nothing was saved",
+                  file=sys.stderr)
+        else:
+            print(f"annulus: interrupted; the accepted steps are saved in {folder}; "
+                  f"continue with: annulus run --resume {folder}", file=sys.stderr)
         return 130
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     if bar is not None:
         bar.close()
+    for warning in record["warnings"]:
+        print(f"annulus: warning: {warning}", file=sys.stderr)
     if record["status"] != "complete":
         print(f"annulus: run failed: {record['reason']} (results so far in {folder})",
               file=sys.stderr)
@@ -171,7 +374,8 @@ def _run(args: argparse.Namespace) -> int:
     last = record["steps"][-1]
     print(f"{folder}: {len(record['steps'])} steps, Delta = {last['delta']:.4g}, m = {last['m']}, "
           f"alpha_in = {last['alpha_in']:.4f}, alpha_out = {last['alpha_out']:.4f} rad, "
-          f"energy = {last['energy_total']:.4e} J, wall {record['timing']['wall_s']:.1f} s")
+          f"energy = {last['energy_total']:.4e} J (full annulus), "
+          f"wall {record['timing']['wall_s']:.1f} s")
     return 0
 
 
@@ -194,6 +398,32 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .sweep import load_spec, run_sweep
+
+    if args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    out = Path(args.out if args.out is not None else Path("sweeps") / Path(args.spec).stem)
+    try:
+        cases = load_spec(args.spec)
+        rows = run_sweep(cases, out, workers=args.workers, scheduler=args.scheduler,
+                         quiet=args.quiet)
+    except (ValueError, OSError) as err:
+        raise UsageError(str(err)) from None
+    except KeyboardInterrupt:
+        print(f"annulus: interrupted; finished cases are in {out}/catalog.csv; rerun the same "
+              "command to continue", file=sys.stderr)
+        return 130
+    failed = [r for r in rows if r["status"] != "complete"]
+    print(f"{out}/catalog.csv: {len(rows)} cases, {len(rows) - len(failed)} complete, "
+          f"{len(failed)} failed")
+    for row in failed:
+        print(f"annulus: case {row['id']} failed: {row['reason']}", file=sys.stderr)
+    return 1 if failed else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``annulus`` command."""
     from .engine.material import PAPER_POISSON_RATIO, PAPER_YOUNG_MODULUS
@@ -214,6 +444,22 @@ def build_parser() -> argparse.ArgumentParser:
     cylinder.add_argument("--bending", choices=BENDING, default="morley", help="bending element")
     cylinder.add_argument("--json", action="store_true", help="print one JSON object")
     cylinder.set_defaults(handler=_validate_cylinder)
+    threshold = cases.add_parser("lame-threshold",
+                                 help="tension ratio at which the flat Lame annulus compresses")
+    threshold.add_argument("--w", type=_finite, default=1.0, help="annulus width (default 1)")
+    threshold.add_argument("--n-r", type=int, default=8, help="element rows (default 8)")
+    threshold.add_argument("--n-theta", type=int, default=96, help="element columns (default 96)")
+    threshold.add_argument("--json", action="store_true", help="print one JSON object")
+    threshold.set_defaults(handler=_validate_lame_threshold)
+
+    disc = cases.add_parser("disc-buckling",
+                            help="disc under uniform radial compression: N_cr a^2 / D")
+    disc.add_argument("--bc", choices=("clamped", "simple"), default="clamped",
+                      help="rim condition")
+    disc.add_argument("--nu", type=_finite, default=PAPER_POISSON_RATIO, help="Poisson ratio")
+    disc.add_argument("--refinements", type=int, default=5, help="mesh refinements (>= 1)")
+    disc.add_argument("--json", action="store_true", help="print one JSON object")
+    disc.set_defaults(handler=_validate_disc)
 
     plate = cases.add_parser("plate", help="uniformly loaded unit square, linear Kirchhoff")
     plate.add_argument("--bending", choices=BENDING, default="dkt", help="bending element")
@@ -232,20 +478,49 @@ def build_parser() -> argparse.ArgumentParser:
     predict.add_argument("--E", type=_finite, default=PAPER_YOUNG_MODULUS, help="Young modulus")
     predict.add_argument("--nu", type=_finite, default=PAPER_POISSON_RATIO, help="Poisson ratio")
     predict.add_argument("--json", action="store_true", help="print one JSON object")
-    predict.add_argument("--surface", default=None, help="write the 3-D surface (e.g. out.vtu)")
+    predict.add_argument("--surface", default=None,
+                         help=f"write the 3-D surface ({', '.join(SURFACE_SUFFIXES)})")
     predict.set_defaults(handler=_model)
 
-    run = commands.add_parser("run", help="run an inner-Lame scene (default: the packaged one)")
+    from .scenes.scene import ONE_PERCENT_RESOLUTION, Scene, default_scene_table
+
+    defaults = {**Scene().to_dict(), **default_scene_table()}
+    run = commands.add_parser(
+        "run", help="run an inner-Lame scene (default: the packaged one)",
+        description="Run an inner-Lame scene. Flags override the scene file, which overrides "
+        "the packaged default scene (defaults shown); lengths are in inner radii (1 m), "
+        "SI units otherwise.")
     run.add_argument("scene", nargs="?", default=None, help="scene file (TOML)")
-    for key, kind in _RUN_FLAGS.items():
+    for key, (kind, text) in _RUN_FLAGS.items():
         flag = "--" + key.replace("_", "-")
-        run.add_argument(flag, dest=key, type=_finite if kind is float else kind, default=None)
-    run.add_argument("--out", default="runs/default", help="result folder")
+        run.add_argument(flag, dest=key, type=_finite if kind is float else kind, default=None,
+                         help=_run_help(key, text, defaults, ONE_PERCENT_RESOLUTION))
+    run.add_argument("--out", default=None, help=f"result folder (default: {DEFAULT_OUT})")
     run.add_argument("--overwrite", action="store_true", help="replace a previous run in --out")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument("--resume", default=None, metavar="DIR",
                      help="continue an interrupted run from its last accepted step")
     run.set_defaults(handler=_run)
+
+    sweep = commands.add_parser("sweep", help="run a parameter sweep of scenes on Dask")
+    sweep.add_argument("spec", help="sweep spec (TOML: [base], [grid], [[case]])")
+    sweep.add_argument("--workers", type=int, default=2, help="local worker processes")
+    sweep.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="use a running Dask scheduler (tcp://host:8786) instead")
+    sweep.add_argument("--out", default=None, help="sweep folder (default: sweeps/<spec name>)")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.set_defaults(handler=_sweep)
+    buckle = commands.add_parser("buckle", help="linear buckling of the flat state: Delta_c(m)")
+    buckle.add_argument("scene", nargs="?", default=None, help="scene file (TOML)")
+    for key in ("w", "t", "E", "nu"):
+        buckle.add_argument(f"--{key}", dest=key, type=_finite, default=None)
+    buckle.add_argument("--modes", type=_mode_range, default=range(2, 61), metavar="A..B",
+                        help="wavenumbers (default 2..60)")
+    buckle.add_argument("--json", action="store_true", help="print one JSON object")
+    buckle.add_argument("--out", default=None, metavar="DIR",
+                        help="write buckling.json and the modes as mode_MMM.vtu")
+    buckle.add_argument("--overwrite", action="store_true", help="replace a previous DIR")
+    buckle.set_defaults(handler=_buckle)
 
     bench = commands.add_parser("bench", help="benchmarks: run time against error")
     bench.add_argument("--quick", action="store_true", help="small cases (under 5 minutes)")
@@ -268,6 +543,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("annulus: interrupted", file=sys.stderr)
         return 130
+    except MemoryError:  # e.g. a mesh too large to set up; a run's own steps are kept by run
+        print("annulus: out of memory; try a coarser mesh or a sector", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -6,7 +6,8 @@ angles in radians. Depends on numpy and scipy only (meshio is imported lazily fo
 See ``docs/model.md``.
 """
 
-from model.cone import ConeSolution, cone, rho_c_approx
+from model import lame
+from model.cone import ConeSolution, cone, rho_c_approx, scallop_threshold
 from model.energy import (
     bending_energy,
     curvature_energy,
@@ -42,11 +43,13 @@ __all__ = [
     "curvature_energy",
     "flat_geometry",
     "format_predictions",
+    "lame",
     "m_min",
     "phi_t",
     "predictions",
     "residual_strain",
     "rho_c_approx",
+    "scallop_threshold",
     "sinusoidal_strain_ratio",
     "splay",
     "surface",

@@ -14,8 +14,12 @@ from importlib import resources
 from pathlib import Path
 
 from ..engine.material import Material
-from ..engine.space import BENDING_ELEMENTS
+from ..engine.space import BENDING_ELEMENTS, MEMBRANE_ELEMENTS
 
+#: The problems a scene can pose (:mod:`annulus.scenes.inner_lame`, :mod:`annulus.scenes.lame`).
+PROBLEMS = ("inner-lame", "lame")
+#: The inner-rim conditions (:mod:`annulus.scenes.inner_lame` implements them).
+RIMS = ("inner-lame", "clamped", "slip")
 #: Fewest elements per wavelength 2 pi / m along the inner rim a scene accepts.
 MIN_ELEMENTS_PER_WAVELENGTH = 6
 #: Elements per wavelength (and per unit width) at which the outer-region energy of the
@@ -25,6 +29,27 @@ ONE_PERCENT_RESOLUTION = 24
 #: Bending elements whose DOFs the cyclic ties of a sector know (a scene may use any of
 #: :data:`annulus.engine.space.BENDING_ELEMENTS` on the full annulus).
 SECTOR_BENDING_ELEMENTS = ("morley", "dkt")
+
+
+def check_sheet(w: float, t: float, E: float, nu: float) -> None:
+    """The checks on the sheet shared by ``annulus run`` and ``annulus model``.
+
+    Raises
+    ------
+    ValueError
+        Unless ``w > 0``, ``0 < t < w`` and ``E``, ``nu`` make a :class:`Material`.
+    """
+    Material(E, nu, t)
+    if not w > 0:
+        raise ValueError(f"w (width) must be > 0, got {w}")
+    if t >= w:
+        raise ValueError(f"t (thickness) must be < w = {w}, got {t}")
+
+
+def check_contraction(delta: float, name: str = "delta") -> None:
+    """Raise ValueError unless ``0 < delta < 1`` (at 1 the inner rim shrinks to the axis)."""
+    if not 0 < delta < 1:
+        raise ValueError(f"{name} must lie in (0, 1), got {delta}")
 
 
 @dataclass(frozen=True)
@@ -38,11 +63,13 @@ class Scene:
     delta_max : float
         Final contraction of the inner rim (paper: 0.267).
     imperfection : str
-        ``"mode M"``, ``"random"`` or ``"none"``.
+        ``"mode M"``, ``"random"``, ``"none"``, ``"eigen M"`` (the linear buckling mode of
+        wavenumber ``M`` of the flat state on the scene's mesh) or ``"eigen"`` (the
+        critical one, full annulus only; :mod:`annulus.scenes.buckling`).
     amplitude : float
         Imperfection amplitude in units of ``t``.
     seed : int
-        Seed of the ``random`` imperfection.
+        Seed of the ``random`` imperfection, >= 0.
     mode_band : tuple of int
         Azimuthal modes ``[m_lo, m_hi]`` of the ``random`` imperfection.
     spectral_slope : float
@@ -52,7 +79,7 @@ class Scene:
     grading : float
         Radial grading toward the inner rim, in [0, 1).
     membrane_order : int
-        Lagrange order of the membrane (3: no membrane locking, docs/theory.md).
+        Lagrange order of the membrane, 1-3 (3: no membrane locking, docs/theory.md).
     bending : str
         Bending element, a key of :data:`annulus.engine.space.BENDING_ELEMENTS`
         (``"morley"``, ``"dkt"``; docs/elements.md compares them).
@@ -63,10 +90,21 @@ class Scene:
         ``n_r``/``n_theta``: ``n_theta = N M`` and ``n_r = max(2, round(N w))``.
         :data:`ONE_PERCENT_RESOLUTION` reaches 1 % on the outer-region energy of the
         representative sample (docs/performance.md).
+    problem : str
+        ``"inner-lame"`` (the paper's: the inner rim drawn in by Delta) or ``"lame"`` (the
+        classical Lamé problem: tensions at both rims, :mod:`annulus.scenes.lame`).
+    tension_in, tension_out : float
+        Rim tensions (N/m) of the ``"lame"`` problem; the path steps the ratio
+        ``tau = T_in / T_out`` from 0 to ``tension_in / tension_out`` at fixed ``tension_out``
+        (``first_step`` and ``max_step`` are then increments of ``tau``).
+    rim : str
+        Inner-rim condition: ``"inner-lame"`` (the paper's), ``"clamped"`` or ``"slip"``
+        (:mod:`annulus.scenes.inner_lame`).
     sector : int, optional
         Simulate ``sector`` wavelengths of a ``mode M`` scene with cyclic symmetry
         (``M`` must be a multiple of it, and ``n_theta`` of ``M / sector``); energies
-        are reported for the full annulus.
+        are reported for the full annulus.  :func:`load_scene` gives a sector scene
+        without a mesh :data:`ONE_PERCENT_RESOLUTION` elements per wavelength.
     """
 
     w: float = 1.0
@@ -87,6 +125,10 @@ class Scene:
     first_step: float = 1e-4
     max_step: float = 0.02
     elements_per_wavelength: int | None = None
+    problem: str = "inner-lame"
+    tension_in: float = 0.0
+    tension_out: float = 0.0
+    rim: str = "inner-lame"
     sector: int | None = None
 
     def __post_init__(self) -> None:
@@ -94,19 +136,22 @@ class Scene:
             value = getattr(self, f.name)
             if isinstance(value, float) and not math.isfinite(value):
                 raise ValueError(f"{f.name} must be finite, got {value}")
-        Material(self.E, self.nu, self.t)
+        check_sheet(self.w, self.t, self.E, self.nu)
+        check_contraction(self.delta_max, "delta_max")
         if self.bending not in BENDING_ELEMENTS:
             raise ValueError(
                 f"bending must be one of {list(BENDING_ELEMENTS)}, got {self.bending!r}"
             )
-        if self.w <= 0:
-            raise ValueError(f"w (width) must be > 0, got {self.w}")
-        if self.t >= self.w:
-            raise ValueError(f"t (thickness) must be < w = {self.w}, got {self.t}")
-        if not 0 < self.delta_max < 1:
-            raise ValueError(f"delta_max must lie in (0, 1), got {self.delta_max}")
         if self.n_r < 2 or self.n_theta < 8:
             raise ValueError(f"mesh needs n_r >= 2 and n_theta >= 8, got {self.n_r}x{self.n_theta}")
+        if not 0 <= self.grading < 1:
+            raise ValueError(f"grading must lie in [0, 1) (1 collapses the inner row), got "
+                             f"{self.grading}")
+        if self.membrane_order not in MEMBRANE_ELEMENTS:
+            raise ValueError(f"membrane_order must be one of {sorted(MEMBRANE_ELEMENTS)}, got "
+                             f"{self.membrane_order}")
+        if self.seed < 0:
+            raise ValueError(f"seed must be >= 0 (a numpy seed), got {self.seed}")
         if self.amplitude < 0:
             raise ValueError(f"amplitude must be >= 0 (units of t), got {self.amplitude}")
         if not 0 < self.first_step <= self.max_step:
@@ -114,6 +159,27 @@ class Scene:
         lo, hi = self.mode_band
         if not 2 <= lo <= hi:
             raise ValueError(f"mode_band must satisfy 2 <= m_lo <= m_hi, got {self.mode_band}")
+        if self.problem not in PROBLEMS:
+            raise ValueError(f"problem must be one of {list(PROBLEMS)}, got {self.problem!r}")
+        if self.problem == "lame":
+            if not (self.tension_out > 0 and self.tension_in > 0):
+                raise ValueError("problem = 'lame' needs tension_in > 0 and tension_out > 0 "
+                                 f"(N/m), got {self.tension_in} and {self.tension_out}")
+            if self.tension_in / self.tension_out >= 1.0 + self.w:
+                raise ValueError(
+                    f"tension_in / tension_out = {self.tension_in / self.tension_out:g} must be "
+                    f"< 1 + w = {1.0 + self.w:g}: beyond it a bendable sheet under dead rim "
+                    "loads has no equilibrium (docs/scenes.md)")
+            if self.rim != "inner-lame":
+                raise ValueError("rim conditions belong to the inner-lame problem; the lame "
+                                 f"problem's rims carry tensions (got rim = {self.rim!r})")
+        elif self.tension_in or self.tension_out:
+            raise ValueError("tension_in and tension_out need problem = 'lame'")
+        if self.rim not in RIMS:
+            raise ValueError(f"rim must be one of {list(RIMS)}, got {self.rim!r}")
+        if self.rim == "slip" and self.sector is not None:
+            raise ValueError("rim = 'slip' needs the full annulus: a sliding rim collapses "
+                             "into a fold, which no cyclic sector can hold; drop sector")
         mode = self.imposed_mode
         if self.elements_per_wavelength is not None:
             if mode is None or self.elements_per_wavelength < MIN_ELEMENTS_PER_WAVELENGTH:
@@ -128,13 +194,19 @@ class Scene:
             if self.bending not in SECTOR_BENDING_ELEMENTS:
                 raise ValueError(f"sector needs bending in {list(SECTOR_BENDING_ELEMENTS)} "
                                  f"(cyclic ties of its DOFs), got {self.bending!r}")
+            if self.sector < 1:
+                raise ValueError(f"sector (wavelengths simulated) must be >= 1, got {self.sector}")
             if mode is None:
-                raise ValueError("sector needs a 'mode M' imperfection: the symmetry is 2 pi / M")
-            if self.sector < 1 or mode % self.sector or self.n_theta % (mode // self.sector):
+                raise ValueError("sector needs a 'mode M' or 'eigen M' imperfection: the "
+                                 "symmetry is 2 pi / M")
+            if mode % self.sector or self.n_theta % (mode // self.sector):
                 raise ValueError(
                     f"sector = {self.sector} must divide the mode {mode}, and mode/sector = "
                     f"{mode / self.sector:g} must divide n_theta = {self.n_theta}"
                 )
+        if self.imperfection.startswith("eigen") and self.n_theta % 2:
+            raise ValueError(f"an 'eigen' imperfection needs an even n_theta (its Bloch strip "
+                             f"is two columns wide), got {self.n_theta}")
         if mode is not None and self.n_theta / mode < MIN_ELEMENTS_PER_WAVELENGTH:
             raise ValueError(
                 f"n_theta = {self.n_theta} gives {self.n_theta / mode:.1f} elements per "
@@ -143,15 +215,16 @@ class Scene:
 
     @property
     def imposed_mode(self) -> int | None:
-        """The mode of a ``"mode M"`` imperfection, else None."""
-        kind, *rest = self.imperfection.split()
-        if kind == "mode":
-            if len(rest) != 1 or not rest[0].isdigit() or int(rest[0]) < 2:
-                raise ValueError(f"imperfection 'mode M' needs an integer M >= 2, got {rest}")
+        """The mode of a ``"mode M"`` or ``"eigen M"`` imperfection, else None."""
+        kind, *rest = self.imperfection.split() or [""]
+        if kind in ("mode", "eigen") and rest:
+            if len(rest) != 1 or not (rest[0].isascii() and rest[0].isdigit()) or int(rest[0]) < 2:
+                raise ValueError(f"imperfection '{kind} M' needs an integer M >= 2, got {rest}")
             return int(rest[0])
-        if kind not in ("random", "none") or rest:
+        if kind not in ("random", "none", "eigen") or rest:
             raise ValueError(
-                f"imperfection must be 'mode M', 'random' or 'none', got {self.imperfection!r}"
+                "imperfection must be 'mode M', 'eigen M', 'eigen', 'random' or 'none', "
+                f"got {self.imperfection!r}"
             )
         return None
 
@@ -173,8 +246,27 @@ def default_scene_table() -> dict:
     return tomllib.loads(text)
 
 
-def load_scene(path: str | Path | None = None, overrides: dict | None = None) -> Scene:
+def load_scene(
+    path: str | Path | None = None,
+    overrides: dict | None = None,
+    notes: list[str] | None = None,
+) -> Scene:
     """Build a :class:`Scene` from the defaults, a TOML file and command-line overrides.
+
+    The mesh: ``n_r``/``n_theta`` given in the file or the overrides are used as they are
+    (and must fit the scene); ``elements_per_wavelength`` sets them instead, and giving
+    both is refused unless they agree.  A ``sector`` scene given no mesh at all takes
+    :data:`ONE_PERCENT_RESOLUTION` elements per wavelength (the packaged default mesh is
+    for the full annulus and rarely fits a sector).
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        Scene file (TOML); its keys override the packaged ``default.toml``.
+    overrides : dict, optional
+        Keys that override the file (None values are ignored).
+    notes : list, optional
+        Receives one line per choice made for the user (the mesh of a sector scene).
 
     Raises
     ------
@@ -182,19 +274,47 @@ def load_scene(path: str | Path | None = None, overrides: dict | None = None) ->
         Unknown keys, a missing or malformed file, or out-of-range values.
     """
     table = default_scene_table()
+    given: dict = {}
     if path is not None:
         try:
-            table.update(tomllib.loads(Path(path).read_text()))
+            given.update(tomllib.loads(Path(path).read_text()))
         except FileNotFoundError:
             raise ValueError(f"scene file {path} does not exist") from None
+        except IsADirectoryError:
+            raise ValueError(f"scene file {path} is a folder, not a TOML file") from None
+        except OSError as err:
+            raise ValueError(f"scene file {path} cannot be read: {err.strerror}") from None
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
             raise ValueError(f"scene file {path} is not valid TOML: {err}") from None
-    table.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    given.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    if given.get("problem") == "lame" and "delta_max" in given:
+        raise ValueError("delta_max belongs to the inner-lame problem; the lame problem is "
+                         "loaded by tension_in and tension_out")
+    table.update(given)
     known = {f.name for f in fields(Scene)}
     unknown = sorted(set(table) - known)
     if unknown:
         raise ValueError(f"unknown scene keys {unknown}; known keys are {sorted(known)}")
-    return Scene(**{key: _typed(key, value) for key, value in table.items()})
+    typed = {key: _typed(key, value) for key, value in table.items()}
+    mesh_given = sorted({"n_r", "n_theta"} & set(given))
+    chosen = (given.get("sector") is not None and not mesh_given
+              and "elements_per_wavelength" not in given)
+    if chosen:
+        typed["elements_per_wavelength"] = ONE_PERCENT_RESOLUTION
+    scene = Scene(**typed)
+    if mesh_given and typed.get("elements_per_wavelength") is not None:
+        clash = {k: typed[k] for k in mesh_given if typed[k] != getattr(scene, k)}
+        if clash:
+            raise ValueError(
+                f"elements_per_wavelength = {scene.elements_per_wavelength} sets n_r = "
+                f"{scene.n_r}, n_theta = {scene.n_theta}, but {clash} was given: give one or "
+                "the other"
+            )
+    if chosen and notes is not None:
+        notes.append(f"sector scene without a mesh: ONE_PERCENT_RESOLUTION = "
+                     f"{ONE_PERCENT_RESOLUTION} elements per wavelength, n_r = {scene.n_r}, "
+                     f"n_theta = {scene.n_theta}")
+    return scene
 
 
 def _typed(key: str, value):
@@ -204,7 +324,10 @@ def _typed(key: str, value):
         return None
     expected = type(default) if default is not None else int
     if expected is float and isinstance(value, int | float) and not isinstance(value, bool):
-        return float(value)
+        try:
+            return float(value)
+        except OverflowError:
+            raise ValueError(f"{key} = {value} is too large for a float") from None
     if expected is tuple:
         if (isinstance(value, list | tuple) and len(value) == 2
                 and all(isinstance(v, int) and not isinstance(v, bool) for v in value)):

@@ -38,7 +38,15 @@ def cyclic_ties(space: FvKSpace, angle: float) -> list[Tie]:
     )
 
     def by_radius(dofs, locations):
-        return {round(float(np.hypot(*locations[:, d])), 9): d for d in dofs}
+        return {float(np.hypot(*locations[:, d])): d for d in dofs}
+
+    def at(table, radius):
+        # Nearest, not rounded, radii: a rounded key splits images that straddle a rounding
+        # boundary (e.g. 1.0235546875 on a w = 0.67 sector with 128 rows).
+        nearest = min(table, key=lambda r: abs(r - radius))
+        if abs(nearest - radius) > 1e-9:
+            raise ValueError(f"no DOF on the first cut at radius {radius}")
+        return table[nearest]
 
     ties = []
     c, s = np.cos(angle), np.sin(angle)
@@ -47,7 +55,7 @@ def cyclic_ties(space: FvKSpace, angle: float) -> list[Tie]:
     for k in range(2):
         for radius, slave in by_radius(ub.get_dofs(on_second).all(f"u^{k + 1}"),
                                        ub.doflocs).items():
-            ties.append((slave, np.array([masters[0][radius], masters[1][radius]]),
+            ties.append((slave, np.array([at(masters[0], radius), at(masters[1], radius)]),
                          rotation[k]))
     names = set(wb.elem.dofnames)
     if names == {"u", "u_x", "u_y"}:
@@ -58,9 +66,9 @@ def cyclic_ties(space: FvKSpace, angle: float) -> list[Tie]:
             for radius, slave in by_radius(wb.get_dofs(on_second).all(name),
                                            wb.doflocs).items():
                 if k == 0:
-                    masters, coefficients = [w_masters[0][radius]], np.array([1.0])
+                    masters, coefficients = [at(w_masters[0], radius)], np.array([1.0])
                 else:
-                    masters = [w_masters[1][radius], w_masters[2][radius]]
+                    masters = [at(w_masters[1], radius), at(w_masters[2], radius)]
                     coefficients = rotation[k - 1]
                 ties.append((space.n_u + slave, space.n_u + np.array(masters), coefficients))
         return ties
@@ -73,7 +81,7 @@ def cyclic_ties(space: FvKSpace, angle: float) -> list[Tie]:
         first = by_radius(wb.get_dofs(on_first).all(name), wb.doflocs)
         second = by_radius(wb.get_dofs(on_second).all(name), wb.doflocs)
         for radius, slave in second.items():
-            master = first[radius]
+            master = at(first, radius)
             factor = np.sign(sign_second[slave] * sign_first[master]) if sign else 1.0
             ties.append((space.n_u + slave, np.array([space.n_u + master]),
                          np.array([factor])))
