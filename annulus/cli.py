@@ -50,7 +50,8 @@ def _validate_cylinder(args: argparse.Namespace) -> int:
     if args.t >= 1.0:
         raise UsageError(f"t (thickness) must be < the sheet width 1 m, got {args.t}")
     try:
-        out = run(CylinderCase(material=material, membrane_order=args.order))
+        out = run(CylinderCase(material=material, membrane_order=args.order,
+                               bending=args.bending))
     except RuntimeError as err:  # valid input the solver cannot roll up: a failure, not misuse
         print(f"annulus: validate cylinder did not converge: {err}", file=sys.stderr)
         return 1
@@ -70,6 +71,29 @@ def _validate_cylinder(args: argparse.Namespace) -> int:
         print(f"exact      {out.exact:.9e} J   (B kappa^2 L b / 2)")
         print(f"rel_error  {out.rel_error:+.3e}")
         print(f"wall_s     {out.wall_s:.2f}")
+    return 0
+
+
+def _validate_plate(args: argparse.Namespace) -> int:
+    from validation.plate import run
+
+    from .engine.material import Material
+
+    try:
+        material = Material(E=1e6, nu=args.nu, t=1e-2)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    if args.n < 2:
+        raise UsageError(f"--n must be >= 2 elements per side, got {args.n}")
+    out = run(args.bending, args.bc, args.n, material)
+    record = out.record(material)
+    if args.json:
+        print(json.dumps(record))
+    else:
+        print(f"w_center_coefficient  {out.w_center_coefficient:.8e}   (w_c D / (q a^4))")
+        print(f"reference             {out.reference:.8e}   ({record['reference_source']})")
+        print(f"rel_error             {out.rel_error:+.3e}")
+        print(f"dofs {out.dofs}, wall_s {out.wall_s:.2f}")
     return 0
 
 
@@ -306,6 +330,7 @@ _RUN_FLAGS = {
     "damping": (float, "mass-proportional damping c (1/s), dynamic protocol"),
     "scheme": (str, "'backward_euler' or 'average_acceleration', dynamic protocol"),
     "dynamic_until": (float, "hybrid: dynamics up to this Delta, then quasi-static"),
+    "bending": (str, "bending element: 'morley', 'dkt' or 'argyris' (docs/elements.md)"),
 }
 
 
@@ -433,8 +458,12 @@ def _run(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from .bench import run_bench, run_stress
+    from .bench import run_bench, run_elements, run_stress
 
+    if args.elements:
+        report = run_elements(Path(args.out), quick=args.quick)
+        print(f"{args.out}/elements.md written ({len(report['rows'])} cases)")
+        return 0
     if args.stress:
         rows = run_stress(Path(args.out), quick=args.quick)
         failed = [r for r in rows if not all(r.get("checks", {"completes": False}).values())]
@@ -499,6 +528,9 @@ def _figure(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``annulus`` command."""
     from .engine.material import PAPER_POISSON_RATIO, PAPER_YOUNG_MODULUS
+    from .engine.space import BENDING_ELEMENTS
+
+    BENDING = tuple(BENDING_ELEMENTS)
 
     parser = _Parser(prog="annulus", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -510,6 +542,7 @@ def build_parser() -> argparse.ArgumentParser:
     cylinder.add_argument("--t", type=_finite, default=1e-3, help="thickness (m)")
     cylinder.add_argument("--E", type=_finite, default=PAPER_YOUNG_MODULUS, help="Young modulus")
     cylinder.add_argument("--order", type=int, choices=(1, 2, 3), default=3, help="membrane order")
+    cylinder.add_argument("--bending", choices=BENDING, default="morley", help="bending element")
     cylinder.add_argument("--json", action="store_true", help="print one JSON object")
     cylinder.add_argument("--kinematics", choices=("fvk", "exact"), default="fvk",
                           help="FvK (default) or geometrically exact (docs/exact.md)")
@@ -542,6 +575,15 @@ def build_parser() -> argparse.ArgumentParser:
     cantilever.add_argument("--levels", type=int, default=4, help="load levels up to 2 pi")
     cantilever.add_argument("--json", action="store_true", help="print one JSON object")
     cantilever.set_defaults(handler=_validate_cantilever)
+
+    plate = cases.add_parser("plate", help="uniformly loaded unit square, linear Kirchhoff")
+    plate.add_argument("--bending", choices=BENDING, default="dkt", help="bending element")
+    plate.add_argument("--bc", choices=("clamped", "simple"), default="clamped",
+                       help="edge condition")
+    plate.add_argument("--nu", type=_finite, default=0.3, help="Poisson ratio")
+    plate.add_argument("--n", type=int, default=16, help="elements per side")
+    plate.add_argument("--json", action="store_true", help="print one JSON object")
+    plate.set_defaults(handler=_validate_plate)
 
     predict = commands.add_parser("model", help="cone-triangle predictions for (w, m, delta)")
     predict.add_argument("--w", type=_finite, required=True, help="annulus width")
@@ -598,6 +640,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench = commands.add_parser("bench", help="benchmarks: run time against error")
     bench.add_argument("--quick", action="store_true", help="small cases (under 5 minutes)")
     bench.add_argument("--stress", action="store_true", help="the stress matrix (issue 6)")
+    bench.add_argument("--elements", action="store_true",
+                       help="the bending-element study (issue 12, docs/elements.md)")
     bench.add_argument("--out", default="bench", help="report folder")
     bench.set_defaults(handler=_bench)
 

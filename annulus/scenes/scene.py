@@ -14,7 +14,7 @@ from importlib import resources
 from pathlib import Path
 
 from ..engine.material import Material
-from ..engine.space import MEMBRANE_ELEMENTS
+from ..engine.space import BENDING_ELEMENTS, MEMBRANE_ELEMENTS
 
 #: The problems a scene can pose (:mod:`annulus.scenes.inner_lame`, :mod:`annulus.scenes.lame`).
 PROBLEMS = ("inner-lame", "lame")
@@ -26,6 +26,9 @@ MIN_ELEMENTS_PER_WAVELENGTH = 6
 #: representative sample (w = 1, t = 6.67e-4, m = 25) is within 1 % of a 48-element
 #: reference at Delta = 0.2 (``annulus bench``, docs/performance.md).
 ONE_PERCENT_RESOLUTION = 24
+#: Bending elements whose DOFs the cyclic ties of a sector know (a scene may use any of
+#: :data:`annulus.engine.space.BENDING_ELEMENTS` on the full annulus).
+SECTOR_BENDING_ELEMENTS = ("morley", "dkt")
 
 
 def check_sheet(w: float, t: float, E: float, nu: float) -> None:
@@ -77,6 +80,9 @@ class Scene:
         Radial grading toward the inner rim, in [0, 1).
     membrane_order : int
         Lagrange order of the membrane, 1-3 (3: no membrane locking, docs/theory.md).
+    bending : str
+        Bending element, a key of :data:`annulus.engine.space.BENDING_ELEMENTS`
+        (``"morley"``, ``"dkt"``; docs/elements.md compares them).
     first_step, max_step : float
         First and largest contraction increment.
     elements_per_wavelength : int, optional
@@ -138,6 +144,7 @@ class Scene:
     n_theta: int = 192
     grading: float = 0.0
     membrane_order: int = 3
+    bending: str = "morley"
     first_step: float = 1e-4
     max_step: float = 0.02
     elements_per_wavelength: int | None = None
@@ -165,6 +172,10 @@ class Scene:
                 raise ValueError(f"{f.name} must be finite, got {value}")
         check_sheet(self.w, self.t, self.E, self.nu)
         check_contraction(self.delta_max, "delta_max")
+        if self.bending not in BENDING_ELEMENTS:
+            raise ValueError(
+                f"bending must be one of {list(BENDING_ELEMENTS)}, got {self.bending!r}"
+            )
         if self.n_r < 2 or self.n_theta < 8:
             raise ValueError(f"mesh needs n_r >= 2 and n_theta >= 8, got {self.n_r}x{self.n_theta}")
         if not 0 <= self.grading < 1:
@@ -218,6 +229,9 @@ class Scene:
             object.__setattr__(self, "n_theta", n * mode)
             object.__setattr__(self, "n_r", max(2, round(n * self.w)))
         if self.sector is not None:
+            if self.bending not in SECTOR_BENDING_ELEMENTS:
+                raise ValueError(f"sector needs bending in {list(SECTOR_BENDING_ELEMENTS)} "
+                                 f"(cyclic ties of its DOFs), got {self.bending!r}")
             if self.sector < 1:
                 raise ValueError(f"sector (wavelengths simulated) must be >= 1, got {self.sector}")
             if mode is None:
