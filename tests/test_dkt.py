@@ -261,7 +261,7 @@ def test_dkt_sector_run_equals_the_full_annulus():
 
     base = dict(w=0.5, t=5e-3, n_r=3, n_theta=48, imperfection="mode 6", amplitude=2.0,
                 bending="dkt")
-    options = PathOptions(first_step=1e-3, max_step=1e-3, escape_amplitude=base["t"])
+    options = PathOptions(first_step=1e-3, max_step=1e-3)
     records = []
     for k in (None, 1):
         setup = InnerLame(Scene(**base, sector=k))

@@ -114,7 +114,15 @@ def test_energies_and_ring_profile(out):
     ring = np.array(s5a["ring_energy"])
     outer = np.array(s5a["outer"])
     assert np.array(s5a["r_minus_1"])[outer].min() > 0.25 * s5a["w"]
-    assert ring[outer].sum() == pytest.approx(smallest["U_sim"][-1], rel=1e-9)
+    # U_sim integrates over r - 1 >= w/4 exactly (the cut ring by its share): it lies between
+    # the whole rings beyond the cut and those plus the cut ring (every ring energy > 0).
+    cut = np.flatnonzero(outer)[0] - 1
+    edge_of_cut = np.array(s5a["r_minus_1"])[cut] + 0.5 * s5a["w"] / len(ring)
+    u_sim = smallest["U_sim"][-1]
+    if abs(edge_of_cut - 0.25 * s5a["w"]) < 1e-9:
+        assert ring[outer].sum() == pytest.approx(u_sim, rel=1e-9)
+    else:
+        assert ring[outer].sum() < u_sim < ring[outer].sum() + ring[cut]
     # The cone's ring energies telescope to (B/2) w K log(w / (r_first - 1)).
     B = model.predictions(0.2, 1.0, 25, t=s5a["t"])["B"]
     edge = np.array(s5a["r_minus_1"])[outer][0] - 0.5 * s5a["w"] / len(ring)

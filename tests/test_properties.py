@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 
 from annulus import simulation
 from annulus.cli import main
-from annulus.scenes import InnerLame
+from annulus.scenes import discretize
 from annulus.scenes.scene import Scene, load_scene
 
 KEYS = [f.name for f in fields(Scene)]
@@ -92,12 +92,12 @@ flag_sets = st.tuples(
 
 
 def _stand_in(accepted):
-    """Replaces InnerLame in annulus.simulation: records the scene, then stops the run."""
+    """Replaces discretize in annulus.simulation: records the scene, then stops the run."""
 
     def build(scene):
         accepted.append(scene)
         if scene.n_r * scene.n_theta <= 600:
-            InnerLame(scene)  # a small valid scene must also discretize
+            discretize(scene)  # a small valid scene must also discretize
         raise KeyboardInterrupt
 
     return build
@@ -139,7 +139,7 @@ SETTINGS = settings(max_examples=150, deadline=None, derandomize=True,
 def test_generated_scene_files_and_run_flags(table, flags, garbage):
     stopped_runs: list = []
     with (tempfile.TemporaryDirectory() as tmp,
-          mock.patch.object(simulation, "InnerLame", _stand_in(stopped_runs))):
+          mock.patch.object(simulation, "discretize", _stand_in(stopped_runs))):
         scene = Path(tmp) / "scene.toml"
         text = "\n".join(f"{key} = {_toml_value(value)}" for key, value in table.items())
         scene.write_text(text[::-1] if garbage else text)
