@@ -48,6 +48,7 @@ CLI_CASES = [
     # issue 13: each of these used to end in a traceback or an unclear line
     (RUN + ["--sector", "0"], "sector (wavelengths simulated) must be >= 1"),
     (RUN + ["--grading", "1"], "grading must lie in [0, 1)"),
+    (RUN + ["--w", "2.5e14"], "w (width) must be <= 1000 inner radii"),
     (RUN + ["--imperfection", "random", "--seed", "-3"], "seed must be >= 0"),
     (RUN + ["--imperfection", ""],
      "imperfection must be 'mode M', 'eigen M', 'eigen', 'random' or 'none'"),

@@ -20,6 +20,8 @@ from ..engine.space import BENDING_ELEMENTS, MEMBRANE_ELEMENTS
 PROBLEMS = ("inner-lame", "lame")
 #: The inner-rim conditions (:mod:`annulus.scenes.inner_lame` implements them).
 RIMS = ("inner-lame", "clamped", "slip")
+#: Widest annulus a scene meshes (inner radii); the paper's widths are 0.2-1.67.
+MAX_WIDTH = 1e3
 #: Fewest elements per wavelength 2 pi / m along the inner rim a scene accepts.
 MIN_ELEMENTS_PER_WAVELENGTH = 6
 #: Elements per wavelength (and per unit width) at which the outer-region energy of the
@@ -171,6 +173,10 @@ class Scene:
             if isinstance(value, float) and not math.isfinite(value):
                 raise ValueError(f"{f.name} must be finite, got {value}")
         check_sheet(self.w, self.t, self.E, self.nu)
+        if self.w > MAX_WIDTH:
+            raise ValueError(f"w (width) must be <= {MAX_WIDTH:g} inner radii for a mesh, got "
+                             f"{self.w:g}: wider sheets put the rim's elements below the "
+                             "round-off of the outer ones' coordinates")
         check_contraction(self.delta_max, "delta_max")
         if self.bending not in BENDING_ELEMENTS:
             raise ValueError(
