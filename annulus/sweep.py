@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import gc
 import hashlib
 import io as _stdio
 import itertools
@@ -344,7 +345,15 @@ def _client(workers: int, scheduler: str | None):
         try:
             client = Client(scheduler, timeout="10s")
         except (OSError, TimeoutError, ValueError) as err:
-            raise OSError(f"cannot reach the Dask scheduler at {scheduler}: {err}") from None
+            failure = f"cannot reach the Dask scheduler at {scheduler}: {err}"
+        else:
+            failure = None
+        if failure is not None:
+            # The half-built Client sits in a reference cycle with the traceback; left to the
+            # garbage collector, its __del__ may run inside a later LocalCluster's start and
+            # deadlock on the shared loop runner's lock.  Collect it now.
+            gc.collect()
+            raise OSError(failure)
         with client:
             yield client
         return
