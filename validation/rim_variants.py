@@ -28,8 +28,8 @@ from pathlib import Path
 import numpy as np
 
 import model
-from annulus.observe.measurements import element_rings, measure
-from annulus.observe.wrinkled_zone import wrinkled_extent
+from annulus.observe.measurements import measure
+from annulus.observe.wrinkled_zone import ring_hoop_means, wrinkled_extent
 from annulus.scenes import InnerLame, Scene
 from annulus.scenes.lame import Lame
 from annulus.solve.continuation import PathFailure
@@ -39,16 +39,8 @@ REPRESENTATIVE = dict(w=1.0, t=6.67e-4, imperfection="mode 25", sector=1)
 
 def hoop_strain_profile(setup, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Ring-centre ``r - 1`` and the area-weighted mean FvK hoop strain of each element ring."""
-    basis = setup.space.bending_basis
-    points = basis.mapping.F(basis.X)
-    theta = np.arctan2(points[1], points[0])
-    c, s = np.cos(theta), np.sin(theta)
-    eps = setup.problem.fields(x).eps
-    hoop = s * s * eps[0, 0] - 2 * s * c * eps[0, 1] + c * c * eps[1, 1]
-    rings, dx = element_rings(setup), basis.dx
-    mean = np.array([np.sum((hoop * dx)[rings == j]) / np.sum(dx[rings == j])
-                     for j in range(setup.scene.n_r)])
-    return 0.5 * (setup.radii[:-1] + setup.radii[1:]) - 1.0, mean
+    radii, mean = ring_hoop_means(setup, setup.problem.fields(x).eps)
+    return radii - 1.0, mean
 
 
 def layer_width(distance: np.ndarray, hoop: np.ndarray) -> float:

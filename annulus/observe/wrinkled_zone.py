@@ -14,18 +14,26 @@ import numpy as np
 from .measurements import element_rings
 
 
-def hoop_stress_profile(setup, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Ring-centre radii and the area-weighted mean hoop stress ``<N_tt>`` (N/m) of each ring."""
+def ring_hoop_means(setup, tensor: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Ring-centre radii and the area-weighted ring means of ``e_theta . tensor . e_theta``.
+
+    ``tensor`` is a quadrature-point field ``(2, 2, elements, points)`` of the bending basis,
+    e.g. the membrane stress ``N`` or the strain ``eps`` of ``problem.fields(x)``.
+    """
     basis = setup.space.bending_basis
     points = basis.mapping.F(basis.X)
     theta = np.arctan2(points[1], points[0])
     c, s = np.cos(theta), np.sin(theta)
-    N = setup.problem.fields(x).N
-    hoop = s * s * N[0, 0] - 2 * s * c * N[0, 1] + c * c * N[1, 1]
+    hoop = s * s * tensor[0, 0] - 2 * s * c * tensor[0, 1] + c * c * tensor[1, 1]
     rings, dx = element_rings(setup), basis.dx
     n = setup.scene.n_r
     mean = np.array([np.sum((hoop * dx)[rings == j]) / np.sum(dx[rings == j]) for j in range(n)])
     return 0.5 * (setup.radii[:-1] + setup.radii[1:]), mean
+
+
+def hoop_stress_profile(setup, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Ring-centre radii and the area-weighted mean hoop stress ``<N_tt>`` (N/m) of each ring."""
+    return ring_hoop_means(setup, setup.problem.fields(x).N)
 
 
 def wrinkled_extent(setup, x: np.ndarray) -> float:
