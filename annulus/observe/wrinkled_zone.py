@@ -11,7 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .measurements import element_rings
+import model
+
+from . import observables as obs
+from .measurements import deformed_points, element_rings, outer_fraction
 
 
 def ring_hoop_means(setup, tensor: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -66,11 +69,6 @@ def measure_lame(setup, x: np.ndarray, tau: float) -> dict:
         ``hoop_stress`` (ring means, N/m); ``energy`` (``bending``, ``stretching`` and their
         ``_outer`` parts, whole annulus) and ``work`` (of the rim tensions, J).
     """
-    import model
-
-    from . import observables as obs
-    from .measurements import deformed_points, outer_fraction
-
     scene = setup.scene
     inner = setup.full_ring(deformed_points(setup, x), 0)
     theta = np.linspace(0.0, 2 * np.pi, inner.shape[1], endpoint=False)

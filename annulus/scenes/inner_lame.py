@@ -62,15 +62,22 @@ def slide_on_cylinder(constraints: Constraints, basis, dofs: dict[int, np.ndarra
     for i, angle in enumerate(theta):
         if i == pinned:
             continue
-        c, s = np.cos(angle), np.sin(angle)
-        ux, uy = int(dofs[0][i]), int(dofs[1][i])
-        if abs(c) >= abs(s):
-            constraints.tie(ux, np.array([uy]), np.array([-s / c]), -delta / c)
-            fixed.add(ux)
-        else:
-            constraints.tie(uy, np.array([ux]), np.array([-c / s]), -delta / s)
-            fixed.add(uy)
+        fixed.add(tie_direction(constraints, int(dofs[0][i]), int(dofs[1][i]),
+                                np.cos(angle), np.sin(angle), -delta))
     return fixed
+
+
+def tie_direction(constraints: Constraints, ux: int, uy: int, a: float, b: float,
+                  value: float) -> int:
+    """Impose ``a u_x + b u_y = value`` by tying the component of larger ``|coefficient|``.
+
+    Returns the tied (eliminated) DOF; no tie divides by the smaller coefficient.
+    """
+    if abs(a) >= abs(b):
+        constraints.tie(ux, np.array([uy]), np.array([-b / a]), value / a)
+        return ux
+    constraints.tie(uy, np.array([ux]), np.array([-a / b]), value / b)
+    return uy
 
 
 class InnerLame(AnnularSheet):

@@ -26,6 +26,7 @@ from skfem.helpers import dot
 from ..engine.constraints import AffineConstraint, Constraints
 from ..solve.continuation import PathOptions, PathState, Step, follow
 from ..solve.minimizer import NewtonOptions, minimize
+from .inner_lame import tie_direction
 from .sheet import AnnularSheet
 
 
@@ -65,13 +66,9 @@ class Lame(AnnularSheet):
         tied = set()
         for target in targets:
             i = int(np.argmin(np.abs(np.angle(np.exp(1j * (theta - target))))))
-            c, s = np.cos(theta[i]), np.sin(theta[i])
-            if abs(c) >= abs(s):  # u_theta = -s u_x + c u_y = 0
-                constraints.tie(int(uy[i]), np.array([ux[i]]), np.array([s / c]))
-                tied.add(int(uy[i]))
-            else:
-                constraints.tie(int(ux[i]), np.array([uy[i]]), np.array([c / s]))
-                tied.add(int(ux[i]))
+            # u_theta = -sin(theta) u_x + cos(theta) u_y = 0
+            tied.add(tie_direction(constraints, int(ux[i]), int(uy[i]), -np.sin(theta[i]),
+                                   np.cos(theta[i]), 0.0))
         return tied
 
     def set_tension_ratio(self, tau: float) -> None:
