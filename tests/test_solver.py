@@ -5,7 +5,8 @@ import pytest
 import scipy.sparse as sp
 
 from annulus.engine.constraints import Constraints
-from annulus.solve.minimizer import NewtonOptions, minimize
+from annulus.solve.continuation import PathOptions, follow
+from annulus.solve.minimizer import INDEFINITE_START, NewtonOptions, minimize
 
 
 class Quartic:
@@ -69,7 +70,8 @@ def test_an_exact_saddle_is_left_along_negative_curvature():
     assert result.converged and result.negative_eigenvalues == 0
     assert np.allclose(np.abs(result.x), 1.0, atol=1e-10)
     assert result.energy == pytest.approx(-1.0, rel=1e-12)
-    assert result.iterations <= 30
+    # Measured 8: the step along negative curvature is extrapolated while the energy falls.
+    assert result.iterations <= 10
 
 
 @pytest.mark.parametrize("eps", [1.0, 1e-3, 1e-6])
@@ -131,3 +133,69 @@ def test_constraint_errors():
         Constraints(3).fix([0]).tie(1, [0], [1.0]).build()
     with pytest.raises(ValueError, match="finite"):
         Constraints(3).fix([0], [np.nan])
+
+
+def test_convex_start_stops_only_at_an_indefinite_non_stationary_start():
+    """``convex_start`` spends one factorization and says why; other starts solve as usual."""
+    problem, constraint = Quartic(3), Constraints(3).build()
+    options = NewtonOptions(convex_start=True)
+    start = np.array([0.1, -0.2, 0.05])
+    stopped = minimize(problem, start, constraint, options)
+    assert not stopped.converged and stopped.reason == INDEFINITE_START
+    assert stopped.factorizations == 1 and np.array_equal(stopped.x, start)
+    # A stationary saddle and a start in a basin are solved, not refused.
+    assert minimize(problem, np.zeros(3), constraint, options).converged
+    assert minimize(problem, np.array([0.9, -1.2, 1.1]), constraint, options).converged
+
+
+class CurvedValley:
+    """E = F(x1 - x0^2) with x0 = lambda prescribed: the followed minimum is x1 = lambda^2.
+
+    ``F'(d) = d (d^2 - a^2)(d^2 - b^2) / (a^2 b^2)``, a = 1/2, b = 1: a well at d = 0
+    (F'' = 1), barriers at |d| = a and far wells at |d| = b; F is concave for
+    0.272 < |d| < 0.822.  A linear predictor misses the parabola by ``d = -h^2`` for a
+    step ``h``, so a step of 0.8 from lambda = 0 lands beyond the barrier.
+    """
+
+    a2, b2 = 0.25, 1.0
+
+    def _F(self, d):
+        a2, b2 = self.a2, self.b2
+        F = (d**6 / 6 - (a2 + b2) * d**4 / 4 + a2 * b2 * d**2 / 2) / (a2 * b2)
+        dF = d * (d * d - a2) * (d * d - b2) / (a2 * b2)
+        ddF = (5 * d**4 - 3 * (a2 + b2) * d**2 + a2 * b2) / (a2 * b2)
+        return F, dF, ddF
+
+    def energy(self, x):
+        return float(self._F(x[1] - x[0] ** 2)[0])
+
+    def linearize(self, x):
+        _, dF, ddF = self._F(x[1] - x[0] ** 2)
+        g = np.array([-2 * x[0], 1.0])
+        K = ddF * np.outer(g, g) + dF * np.array([[-2.0, 0.0], [0.0, 0.0]])
+        return dF * g, sp.csr_matrix(K)
+
+    def relax(self, x, constraint):
+        return np.array([], dtype=int), np.array([])
+
+
+@pytest.mark.parametrize("cuts", [0, 2])
+def test_path_halves_a_step_whose_prediction_overshoots_the_branch(cuts):
+    """The first step (0 -> 0.8) is predicted at d = -0.64, past the barrier.
+
+    Descending from there (``overshoot_cuts = 0``) ends in the far well d = -1 although
+    the followed minimum exists at every load; halving the step once (d = -0.16) keeps
+    the path on its branch.
+    """
+    problem = CurvedValley()
+    steps = follow(problem, lambda load: Constraints(2).fix(np.array([0]), load).build(), 1.2,
+                   np.zeros(2), PathOptions(first_step=0.8, max_step=0.8, overshoot_cuts=cuts),
+                   NewtonOptions(energy_scale=1e-6))
+    offsets = np.array([s.x[1] - s.load**2 for s in steps])
+    assert all(s.stable for s in steps)
+    if cuts:
+        assert np.all(np.abs(offsets) < 1e-6)
+        assert steps[0].cutbacks == 1 and steps[0].load == pytest.approx(0.4)
+        assert not any(s.snap for s in steps)
+    else:
+        assert offsets[0] == pytest.approx(-1.0, abs=1e-6) and steps[0].snap

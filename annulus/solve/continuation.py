@@ -35,7 +35,7 @@ import numpy as np
 
 from ..engine.constraints import AffineConstraint
 from ..engine.linalg import Factorization, factorize
-from .minimizer import EnergyProblem, NewtonOptions, SolveResult, minimize
+from .minimizer import INDEFINITE_START, EnergyProblem, NewtonOptions, SolveResult, minimize
 
 
 def _relaxed(problem: EnergyProblem, x: np.ndarray, constraint: AffineConstraint) -> np.ndarray:
@@ -191,11 +191,15 @@ class PathOptions:
     first_step, max_step, min_step : float
         First, largest and smallest load increment.
     grow, shrink : float
-        Step factors after an easy convergence (<= ``easy_iterations``) and after a failure.
+        Step factors after an easy convergence (<= ``easy_iterations``, and no cut-back
+        in that step) and after a failure.
     easy_iterations : int
         Newton iterations at or below which the next step grows.
     snap_iterations : int
         Iteration budget of the descent to the next minimum at a fold.
+    overshoot_cuts : int
+        Times per step the increment is halved because the prediction's tangent is
+        indefinite (one factorization each) before the solve descends from it.
     stops : tuple of float
         Loads the path must land on exactly (e.g. where results are compared).
     """
@@ -207,6 +211,7 @@ class PathOptions:
     shrink: float = 0.25
     easy_iterations: int = 5
     snap_iterations: int = 400
+    overshoot_cuts: int = 2
     stops: tuple[float, ...] = ()
 
 
@@ -242,6 +247,11 @@ def follow(
 
     Every accepted step is converged, and the minimizer's convergence test implies a
     positive definite reduced tangent (its inertia is checked by the factorization).  A
+    prediction whose tangent is indefinite (it overshot the followed basin) is not
+    descended from at once: the increment is halved (up to ``overshoot_cuts`` times per
+    step) and the step is tried again (``NewtonOptions.convex_start``); this keeps the
+    path on its branch where a smaller step can, and leaves only real instabilities to
+    the descent.  A
     saddle (e.g. the flat state of a perfect sheet) is left inside the solve, along a
     negative-curvature direction of the tangent; such a step is marked ``snap``.  When
     the followed minimum disappears at a fold and the solve fails even at ``min_step``,
@@ -259,6 +269,7 @@ def follow(
     options = options or PathOptions()
     newton = newton or NewtonOptions()
     snap_newton = NewtonOptions(**{**newton.__dict__, "max_iterations": options.snap_iterations})
+    probe_newton = NewtonOptions(**{**newton.__dict__, "convex_start": True})
     if start is None:
         start = PathState([np.asarray(x0, float)], [0.0], options.first_step)
     states, loads, increment = list(start.states), list(start.loads), start.increment
@@ -269,15 +280,24 @@ def follow(
         factor = factorize(constraints[-1].reduce_matrix(problem.linearize(start.factor_state)[1]),
                            inertia=False)
     steps: list[Step] = []
-    cutbacks, spent = 0, resumed
+    cutbacks, spent, overshoots = 0, resumed, 0
     stops = sorted(v for v in (*options.stops, load_max) if v > loads[-1])
     while loads[-1] < load_max * (1 - 1e-12):
         load = min(loads[-1] + increment, next(v for v in stops if v > loads[-1] + 1e-15))
         new = constraint_at(load)
         spent += factor is None
         guess = predict(problem, states, loads, constraints, load, new, factor)
-        result = minimize(problem, guess, new, newton)
+        probe = overshoots < options.overshoot_cuts and increment > options.min_step
+        result = minimize(problem, guess, new, probe_newton if probe else newton)
         spent += result.factorizations
+        if result.reason == INDEFINITE_START:
+            # The prediction overshot the followed basin (a large increment on a curved
+            # path).  The descent from there would jump to whichever minimum it finds
+            # first, perhaps off the branch, and costs more than a shorter step.  Past
+            # the last cut the solve descends: a fold may lie ahead.
+            increment = max(0.5 * increment, options.min_step)
+            cutbacks, overshoots = cutbacks + 1, overshoots + 1
+            continue
         snap = result.negative_curvature_steps > 0
         if not result.converged and result.saddles:
             # The followed minimum has become a saddle at this load: descend on from where
@@ -303,7 +323,7 @@ def follow(
         if snap:
             # The predictor must not extrapolate across a jump between branches.
             states, loads = states[-1:], loads[-1:]
-        if result.iterations <= options.easy_iterations:
+        if result.iterations <= options.easy_iterations and not cutbacks:
             increment = min(increment * options.grow, options.max_step)
         # The next predictor reuses the factorization; the kept steps must not hold one
         # each (about 1 GB per step on the full annulus at the 1 % mesh).
@@ -311,7 +331,7 @@ def follow(
         path = PathState(list(states), list(loads), increment, result.factor_x)
         step = Step(load, result.x, result, cutbacks, snap, energy_before, spent, path)
         steps.append(step)
-        cutbacks, spent = 0, 0
+        cutbacks, spent, overshoots = 0, 0, 0
         if on_step is not None:
             on_step(step)
     return steps

@@ -21,7 +21,12 @@ Each solve minimizes ``E(T y + g)`` over the reduced unknowns ``y``.  Every iter
    ``(E - E_trial) / -m(p)`` exceeds ``eta``, and updates the radius from that ratio
    (Nocedal & Wright 2006, Algorithm 4.1; Conn, Gould & Toint 2000, ch. 6); a step
    whose ratio shows the energy falling faster than the model (or any good step along
-   negative curvature) is also tried at 2, 4 and 8 times its length.
+   negative curvature) is also tried at 2, 4, 8, ... times its length while the energy
+   keeps falling (up to ``max_extrapolation``).  At a positive definite tangent the
+   untruncated Newton step is tried first even when the radius is smaller, and kept
+   when its ratio exceeds 3/4 (the radius then grows to its length): after a snap the
+   radius left by the descent is far below the Newton steps of the new basin, and
+   doubling it once per factorization would cost one iteration per doubling.
 
 A saddle or a flat soft mode is therefore left along a negative-curvature direction,
 by a step the ratio sizes, within the solve.  The radius starts infinite, so the
@@ -49,6 +54,9 @@ import scipy.sparse as sp
 
 from ..engine.constraints import AffineConstraint
 from ..engine.linalg import Factorization, factorize, modified_solve, negative_curvature_direction
+
+#: ``SolveResult.reason`` of a solve stopped by ``NewtonOptions.convex_start``.
+INDEFINITE_START = "indefinite tangent at a non-stationary start"
 
 
 class EnergyProblem(Protocol):
@@ -88,8 +96,15 @@ class NewtonOptions:
         Trust radius, relative to ``sqrt(max(|E|, energy_scale))``, below which the solve
         gives up.
     extrapolate : float
-        Reduction ratio above which an accepted step is tried at 2, 4 and 8 times its
-        length (energy evaluations only), keeping the lowest energy.
+        Reduction ratio above which an accepted step is tried at 2, 4, 8, ... times its
+        length (energy evaluations only) while the energy falls, keeping the lowest.
+    max_extrapolation : float
+        Largest multiple of a step tried by the extrapolation.
+    convex_start : bool
+        Stop after the first factorization, with reason :data:`INDEFINITE_START`, when
+        the start is not stationary and its tangent is indefinite: the start is then not
+        in the basin of a minimum (e.g. a load-step prediction that overshot), and
+        :func:`annulus.solve.continuation.follow` prefers a shorter step to the descent.
     relax : bool
         Minimize over the membrane unknowns at every trial (``problem.relax``).
     """
@@ -101,7 +116,9 @@ class NewtonOptions:
     eta: float = 1e-4
     min_radius: float = 1e-10
     extrapolate: float = 1.1
+    max_extrapolation: float = 64.0
     relax: bool = True
+    convex_start: bool = False
 
 
 @dataclass
@@ -293,6 +310,10 @@ def minimize(
         indefinite = factor.negative_pivots > 0
         result.saddles += indefinite and rho2 <= tolerance
         result.negative_eigenvalues = -1 if mu else factor.negative_pivots
+        if options.convex_start and indefinite and rho2 > tolerance and result.iterations == 1:
+            result.timing["solve"] += time.perf_counter() - tic
+            result.reason = INDEFINITE_START
+            return result
         newton = None if indefinite else factor.solve(-r)
         if indefinite:
             directions = _curvature_directions(r, factor, weights, norm)
@@ -318,10 +339,13 @@ def minimize(
                 result.energy_history.append(energy)
                 return result
         # Trials at this factorization, the radius shrinking until one is accepted.
+        untruncated = newton is not None and np.isfinite(radius)
         while True:
             result.radius_history.append(radius)
             if indefinite:
                 p = _negative_curvature_step(A, r, directions, norm, radius)
+            elif untruncated:
+                p = newton
             else:
                 p = _truncated(newton, norm, radius)
             decrease = _model(A, r, p)
@@ -335,7 +359,12 @@ def minimize(
             else:
                 ratio = actual / decrease
             length = float(np.sqrt(p @ (norm * p)))
-            if ratio < 0.25:
+            if untruncated:
+                untruncated = False
+                if not ratio > 0.75:
+                    continue
+                radius = max(radius, length)
+            elif ratio < 0.25:
                 radius = 0.25 * length
             elif ratio > 0.75 and length >= 0.99 * radius:
                 radius = 2.0 * radius
@@ -344,12 +373,14 @@ def minimize(
                     # The energy falls faster than the model says (a softening valley, as
                     # near a fold), or along negative curvature, where the model has no
                     # minimum: try multiples of the step before refactorizing.
-                    for k in (2.0, 4.0, 8.0):
+                    k = 2.0
+                    while k <= options.max_extrapolation:
                         longer = _trial(problem, constraint, y, k * p, options.relax)
                         if not longer[2] < energy_trial:
                             break
                         y_trial, x_trial, energy_trial = longer
                         radius = max(radius, k * length)
+                        k *= 2.0
                 y, x, energy = y_trial, x_trial, energy_trial
                 result.x = x
                 result.negative_curvature_steps += indefinite
