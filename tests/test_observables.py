@@ -59,6 +59,19 @@ def test_fourier_wavenumber_nonuniform(m):
     assert ob.fourier_wavenumber(th, z) == m
 
 
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_fft_amplitudes_match_the_least_squares_fit_on_a_uniform_ring(seed):
+    """Gold check: the FFT shortcut gives the fit's amplitudes on the uniform full circle."""
+    rng = np.random.default_rng(seed)
+    n = 96 + seed
+    theta = 0.3 + 2 * np.pi * np.arange(n) / n
+    z = rng.standard_normal(n)
+    assert ob._is_uniform(theta) and not ob._is_uniform(theta * 0.99)
+    fitted = ob._fitted_amplitudes(theta, z, n // 3)
+    np.testing.assert_allclose(ob._uniform_amplitudes(theta, z, n // 3), fitted,
+                               rtol=1e-10, atol=1e-12)
+
+
 def test_fourier_wavenumber_uniform_explicit_kmax():
     th = TWO_PI * np.arange(64) / 64
     assert ob.fourier_wavenumber(th, np.sin(7 * th), kmax=31) == 7

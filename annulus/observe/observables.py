@@ -135,8 +135,10 @@ def fourier_wavenumber(theta: np.ndarray, z: np.ndarray, kmax: int | None = None
     .. math:: z(\theta) \approx a_0 + \sum_{k=1}^{K} a_k\cos k\theta + b_k \sin k\theta ,
 
     returning the :math:`k` of largest amplitude :math:`\sqrt{a_k^2+b_k^2}` (smallest :math:`k` on
-    a tie). :math:`\theta` is the *reference* (material) angle, the natural coordinate in which the
-    paper counts :math:`m` wrinkles.
+    a tie). On the uniform full-circle grid the fit's columns are orthogonal and the
+    coefficients are computed by the FFT instead (the same numbers, at a small fraction of
+    the cost of the dense fit). :math:`\theta` is the *reference* (material) angle, the
+    natural coordinate in which the paper counts :math:`m` wrinkles.
 
     Parameters
     ----------
@@ -176,17 +178,36 @@ def fourier_wavenumber(theta: np.ndarray, z: np.ndarray, kmax: int | None = None
     k_hi = int(k_hi)
     if np.ptp(zz) == 0.0:
         raise ValueError("z is constant around the ring: there is no azimuthal mode to pick")
-    k = np.arange(1, k_hi + 1)
-    phase = np.outer(th, k)
-    design = np.hstack([np.ones((n, 1)), np.cos(phase), np.sin(phase)])
-    coef, _, rank, _ = np.linalg.lstsq(design, zz, rcond=None)
+    amp = (_uniform_amplitudes if _is_uniform(th) else _fitted_amplitudes)(th, zz, k_hi)
+    return int(np.argmax(amp)) + 1
+
+
+def _is_uniform(theta: np.ndarray) -> bool:
+    """True when ``theta`` samples the whole circle at equal steps ``2 pi / n``."""
+    return bool(np.allclose(np.diff(theta), 2.0 * np.pi / theta.size, rtol=1e-9, atol=0.0))
+
+
+def _fitted_amplitudes(theta: np.ndarray, z: np.ndarray, k_hi: int) -> np.ndarray:
+    """Amplitudes ``sqrt(a_k^2 + b_k^2)``, ``k = 1..k_hi``, of the least-squares fit."""
+    phase = np.outer(theta, np.arange(1, k_hi + 1))
+    design = np.hstack([np.ones((theta.size, 1)), np.cos(phase), np.sin(phase)])
+    coef, _, rank, _ = np.linalg.lstsq(design, z, rcond=None)
     if rank < design.shape[1]:
         raise ValueError(
             f"theta sampling too irregular to resolve {k_hi} modes (fit rank {rank} < "
             f"{design.shape[1]}); pass a smaller kmax"
         )
-    amp = np.hypot(coef[1 : k_hi + 1], coef[k_hi + 1 :])
-    return int(k[np.argmax(amp)])
+    return np.hypot(coef[1 : k_hi + 1], coef[k_hi + 1 :])
+
+
+def _uniform_amplitudes(theta: np.ndarray, z: np.ndarray, k_hi: int) -> np.ndarray:
+    """The same amplitudes on the uniform full-circle grid, by the FFT.
+
+    There the columns of the fit are orthogonal (discrete orthogonality of ``cos k theta``,
+    ``sin k theta`` for ``k < n / 2``), so the least-squares coefficients are the discrete
+    Fourier coefficients ``(2 / n) Z_k``; the phase ``theta_0`` only rotates them.
+    """
+    return 2.0 / z.size * np.abs(np.fft.rfft(z)[1 : k_hi + 1])
 
 
 def projected_arclength(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, float]:
