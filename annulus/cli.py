@@ -435,7 +435,7 @@ def _run(args: argparse.Namespace) -> int:
             signal.signal(sig, handler)
     if bar is not None:
         bar.close()
-    for warning in record.get("warnings", []):  # dynamic runs carry none yet
+    for warning in record.get("warnings", []):
         print(f"annulus: warning: {warning}", file=sys.stderr)
     if record["status"] != "complete":
         print(f"annulus: run failed: {record['reason']} (results so far in {folder})",

@@ -287,10 +287,6 @@ def _figures(setup: InnerLame, x: np.ndarray, record: dict, folder: Path) -> Non
     plots.slope_curves(record["steps"], setup.scene.w, folder / "slopes.png")
 
 
-#: The paper's criterion for a quasi-static dynamic run: kinetic energy at most 5 % of elastic.
-KINETIC_CRITERION = 0.05
-
-
 def _outer_dw_modes(setup: InnerLame, x: np.ndarray) -> tuple[int, float]:
     """Fourier mode of ``w - w0`` on the outer rim, and ``max |w - w0|`` over the sheet."""
     _, w = nodal_fields(setup, x)
@@ -334,29 +330,6 @@ def _dynamic_record(setup: InnerLame, step: DynamicStep, full: bool) -> dict:
     return record
 
 
-def kinetic_summary(steps: list[dict], t: float) -> dict:
-    """The paper's kinetic criterion over the dynamic steps of a run.
-
-    The onset of wrinkling is the first step where ``max |w - w0|`` exceeds the thickness
-    ``t``.  Returns the onset time and Delta, the largest ``K / E`` after it, whether that
-    meets :data:`KINETIC_CRITERION`, and the Delta after which ``K / E`` stays below it.
-    """
-    dynamic = [s for s in steps if s.get("stage") == "dynamic"]
-    onset = next((i for i, s in enumerate(dynamic) if s["max_dw"] > t), None)
-    if onset is None:
-        return {"onset_time": None, "onset_delta": None, "kinetic_ratio_max_after_onset": None,
-                "criterion": KINETIC_CRITERION, "criterion_met": None,
-                "delta_below_criterion": None}
-    after = dynamic[onset:]
-    peak = max(s["kinetic_ratio"] for s in after)
-    above = [i for i, s in enumerate(after) if s["kinetic_ratio"] > KINETIC_CRITERION]
-    below = after[above[-1] + 1]["delta"] if above and above[-1] + 1 < len(after) else (
-        None if above else after[0]["delta"])
-    return {"onset_time": after[0]["time"], "onset_delta": after[0]["delta"],
-            "kinetic_ratio_max_after_onset": peak, "criterion": KINETIC_CRITERION,
-            "criterion_met": peak <= KINETIC_CRITERION, "delta_below_criterion": below}
-
-
 def _write_series(folder: Path, steps: list[dict]) -> None:
     """The ParaView time series ``series.pvd`` of the frames written so far."""
     rows = "".join(f'  <DataSet timestep="{s["time"]!r}" file="{s["frame"]}"/>\n'
@@ -396,7 +369,7 @@ def run_dynamic(
     if resume is None:
         record = {"schema": io.SCHEMA, "status": "running", "reason": "",
                   "params": scene.to_dict(), "steps": [], "snaps": [], "handoff": None,
-                  "timing": {"wall_s": 0.0}}
+                  "warnings": [], "timing": {"wall_s": 0.0}}
         start = initial_state(setup.problem, setup.reference_state(), options)
     else:
         record, start = resume
@@ -456,7 +429,8 @@ def run_dynamic(
         record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
         io.write_json(folder / "result.json", record)
         raise
-    record["dynamics"] = kinetic_summary(record["steps"], scene.t)
+    record["dynamics"] = validity.kinetic_summary(record["steps"], scene.t)
+    record["warnings"] = validity.warnings(scene, record["steps"])
     record["snaps"] = _snaps([s for s in record["steps"] if s.get("stage") == "static"])
     if final is not None:
         save_fields(setup, final, folder, "final")

@@ -176,6 +176,10 @@ def test_dynamic_run_records_and_resumes(tmp_path):
     assert "alpha_in" in steps[-1] and "frame" in steps[-1]
     summary = reference["dynamics"]
     assert summary["onset_delta"] is not None and summary["kinetic_ratio_max_after_onset"] > 0
+    # T = 0.5 s is far too fast for the paper's criterion: the run says so
+    assert summary["kinetic_ratio_max_after_onset"] > 0.05 and not summary["criterion_met"]
+    kinetic = [w for w in reference["warnings"] if "kinetic energy" in w]
+    assert len(kinetic) == 1 and f"{summary['kinetic_ratio_max_after_onset']:.3g}" in kinetic[0]
     folder = tmp_path / "reference"
     series = (folder / "series.pvd").read_text()
     frames = [s["frame"] for s in steps if "frame" in s]
@@ -200,6 +204,34 @@ def test_dynamic_run_records_and_resumes(tmp_path):
     a = np.load(folder / "final.npz")["x"]
     b = np.load(tmp_path / "killed" / "final.npz")["x"]
     assert np.array_equal(a, b)
+
+
+def _dynamic_step(time, ratio, max_dw, m=6, m_fourier_dw=6, full=False):
+    step = {"stage": "dynamic", "time": time, "delta": 0.1 * time, "kinetic_ratio": ratio,
+            "max_dw": max_dw, "m": m, "m_fourier_dw": m_fourier_dw}
+    if full:
+        step.update(alpha_in=0.3, energy={"bending_outer": 1.0, "stretching_outer": 0.01})
+    return step
+
+
+def test_dynamic_validity_warnings():
+    """The kinetic criterion counts only after the onset (max |w - w0| > t) and fires just
+    above 5 %; the wavelength check takes the finer of the two wavenumber measures."""
+    from annulus.observe import validity
+
+    scene = load_scene(None, {**SMALL, "n_theta": 192})
+    t, limit = scene.t, validity.KINETIC_CRITERION
+    calm = [_dynamic_step(0.1, 0.9, 0.1 * t), _dynamic_step(0.2, 0.99 * limit, 2 * t),
+            _dynamic_step(0.3, 0.01, 3 * t, full=True)]
+    assert validity.warnings(scene, calm) == []  # 0.9 is before the onset
+    hot = [*calm[:1], _dynamic_step(0.2, 1.01 * limit, 2 * t), *calm[2:]]
+    (warning,) = validity.warnings(scene, hot)
+    assert "kinetic energy reaches 0.0505" in warning and "after Delta = 0.03" in warning
+    assert validity.kinetic_summary(hot, t)["delta_below_criterion"] == pytest.approx(0.03)
+    fine = [*calm[:2], _dynamic_step(0.3, 0.01, 3 * t, m=6, m_fourier_dw=13, full=True)]
+    (warning,) = validity.warnings(scene, fine)  # 192 / 13 = 14.8 < 16
+    assert "m = 13" in warning
+    assert validity.warnings(scene, calm[:2]) == []  # nothing fully measured yet
 
 
 def test_hybrid_hands_off_to_the_static_path(tmp_path):

@@ -2,6 +2,9 @@
 
 Three measured quantities of the last accepted step are compared with thresholds;
 each threshold and its source is a module constant (``docs/results.md`` lists them).
+Dynamic runs (``protocol = "dynamic"``, docs/dynamics.md) get the same three checks on
+their last fully measured step, the wavelength check at the finer of their two
+wavenumber measures, and the paper's kinetic criterion (:func:`kinetic_summary`).
 A warning does not stop a run: it says that the numbers of that run should not be
 compared with the paper or the cone-triangle model without a finer mesh or a
 different theory.
@@ -27,6 +30,33 @@ MAX_SLOPE = 0.85
 #: sample's outer-region energy is 1.3 % off at 16 and 10 % off at 12 (docs/performance.md,
 #: table (b), against 48 elements per wavelength).
 MIN_RESOLVED_ELEMENTS = 16
+#: The paper's criterion for a quasi-static dynamic run (SI, FEM simulation details): the
+#: kinetic energy stays below about 5 % of the elastic energy.
+KINETIC_CRITERION = 0.05
+
+
+def kinetic_summary(steps: list[dict], t: float) -> dict:
+    """The paper's kinetic criterion over the dynamic steps of a run.
+
+    The onset of wrinkling is the first step where ``max |w - w0|`` exceeds the thickness
+    ``t``.  Returns the onset time and Delta, the largest ``K / E`` after it, whether that
+    meets :data:`KINETIC_CRITERION`, and the Delta after which ``K / E`` stays below it.
+    """
+    dynamic = [s for s in steps if s.get("stage") == "dynamic"]
+    onset = next((i for i, s in enumerate(dynamic) if s["max_dw"] > t), None)
+    if onset is None:
+        return {"onset_time": None, "onset_delta": None, "kinetic_ratio_max_after_onset": None,
+                "criterion": KINETIC_CRITERION, "criterion_met": None,
+                "delta_below_criterion": None}
+    after = dynamic[onset:]
+    peak = float(max(s["kinetic_ratio"] for s in after))
+    above = [i for i, s in enumerate(after) if s["kinetic_ratio"] > KINETIC_CRITERION]
+    below = after[above[-1] + 1]["delta"] if above and above[-1] + 1 < len(after) else (
+        None if above else after[0]["delta"])
+    return {"onset_time": float(after[0]["time"]), "onset_delta": float(after[0]["delta"]),
+            "kinetic_ratio_max_after_onset": peak, "criterion": KINETIC_CRITERION,
+            "criterion_met": peak <= KINETIC_CRITERION,
+            "delta_below_criterion": None if below is None else float(below)}
 
 
 def warnings(scene: Scene, steps: list[dict]) -> list[str]:
@@ -37,7 +67,12 @@ def warnings(scene: Scene, steps: list[dict]) -> list[str]:
     scene : Scene
         The run's inputs (for the mesh).
     steps : list of dict
-        The step records of ``result.json``; only the last is checked.
+        The step records of ``result.json``; the last one with the full measurements
+        (``energy``) is checked, and the slope over all steps.  For a dynamic run's
+        steps (``stage = "dynamic"``) the wavelength check takes the larger of ``m`` and
+        ``m_fourier_dw`` (the sign count follows the imperfection early on, the Fourier
+        mode of ``w - w0`` the new deflection), and the kinetic criterion is checked over
+        the dynamic steps (:func:`kinetic_summary`).
 
     Returns
     -------
@@ -48,7 +83,10 @@ def warnings(scene: Scene, steps: list[dict]) -> list[str]:
     """
     if not steps or scene.problem == "lame":
         return []
-    last = steps[-1]
+    measured = [s for s in steps if "energy" in s]
+    if not measured:
+        return []
+    last = measured[-1]
     out = []
     energy = last["energy"]
     outer = energy["bending_outer"] + energy["stretching_outer"]
@@ -67,11 +105,22 @@ def warnings(scene: Scene, steps: list[dict]) -> list[str]:
             f"inner slope alpha_in = {slope:.3f} rad exceeds {MAX_SLOPE} rad: beyond FvK's "
             "moderate-rotation range (and the paper's Delta <= 0.267)"
         )
-    m = last["m"]
+    m = max(last["m"], last.get("m_fourier_dw", 0))
     if m >= 2 and scene.n_theta / m < MIN_RESOLVED_ELEMENTS:
         out.append(
             f"n_theta = {scene.n_theta} gives {scene.n_theta / m:.1f} elements per wavelength of "
             f"the measured m = {m} (< {MIN_RESOLVED_ELEMENTS}): energies more than about 1 % "
             "off; refine the mesh"
+        )
+    summary = kinetic_summary(steps, scene.t)
+    if summary["criterion_met"] is False:
+        below = summary["delta_below_criterion"]
+        after = ("it never falls back below it" if below is None
+                 else f"it stays below it only after Delta = {below:.4g}")
+        out.append(
+            f"kinetic energy reaches {summary['kinetic_ratio_max_after_onset']:.3g} of the "
+            f"elastic after the onset of wrinkling (Delta = {summary['onset_delta']:.4g}); the "
+            f"paper keeps it below {KINETIC_CRITERION:.0%}, and {after}: not quasi-static, use "
+            "a slower ramp (ramp_time)"
         )
     return out
