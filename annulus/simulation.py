@@ -292,10 +292,12 @@ def _outer_dw_modes(setup: InnerLame, x: np.ndarray) -> tuple[int, float]:
     _, w = nodal_fields(setup, x)
     dw = w - setup.w0[setup.space.bending_basis.nodal_dofs[0]]
     ring = setup.full_ring(np.vstack([setup.mesh.p, dw]), setup.scene.n_r)[2]
-    theta = np.linspace(0.0, 2 * np.pi, ring.size, endpoint=False)
     if np.ptp(ring) == 0.0:
         return 0, 0.0
-    return obs.fourier_wavenumber(theta, ring, kmax=ring.size // 3), float(np.abs(dw).max())
+    # The outer-rim nodes are equally spaced in theta, where the least-squares fit of
+    # obs.fourier_wavenumber is the discrete Fourier transform: the same mode, at FFT cost.
+    amplitude = np.abs(np.fft.rfft(ring)[1: ring.size // 3 + 1])
+    return int(np.argmax(amplitude)) + 1, float(np.abs(dw).max())
 
 
 def _dynamic_record(setup: InnerLame, step: DynamicStep, full: bool) -> dict:
@@ -322,6 +324,8 @@ def _dynamic_record(setup: InnerLame, step: DynamicStep, full: bool) -> dict:
         "newton_iterations": step.solve.iterations,
         "rejected_steps": step.rejected,
         "rejected_iterations": step.rejected_iterations,
+        "factorizations": step.solve.factorizations,
+        "rejected_factorizations": step.rejected_factorizations,
         "timing": dict(step.solve.timing),
         "energy_total": n * step.elastic,
     }

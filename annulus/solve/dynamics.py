@@ -44,19 +44,29 @@ directions, the rim reaction on the prescribed ones),
 and ``E + K + D - W`` stays at its initial value up to the scheme's own (numerical)
 dissipation, which is reported as ``W - E - K - D`` (minus its initial value).
 
-Time steps are ``h = max_step / 2**k``: a step whose Newton iterations meet a Hessian
-that is not positive definite (the mass no longer dominates the flat state's unstable
-growth rate ``s``, which needs ``h s < 1``), or that does not converge, is rejected and
-retried with half the step; after an easy step the next one doubles, except within
-``cooldown`` steps of a rejection (doubling straight back into the step that failed
-wastes a factorization).  Newton starts from ``x_tilde + beta h^2 a_n``, the new position
-if the acceleration did not change, which is one order better than ``x_tilde``.
+Each step is solved by :func:`solve_step`, a Newton iteration that keeps one
+factorization of the Hessian ``K + k M`` for up to ``reuse`` iterations (modified
+Newton): the mass term ``k M``, which dominates the Hessian when ``h`` is small, does
+not change within a step, so the stale factorization still contracts the error fast,
+and each further iteration costs a residual, a membrane relaxation and a back-solve
+instead of an assembly and a factorization.  Every factorization is a Cholesky-type
+positive-definiteness test (``factorize(..., inertia=False)``).
+
+Time steps are ``h = max_step / 2**k``: a step whose Hessian is not positive definite
+at a factorization (the mass no longer dominates the flat state's unstable growth rate
+``s``, which needs ``h s < 1``), or that does not converge, is rejected and retried with
+half the step; after an easy step (one factorization, at most ``easy_iterations``
+iterations) the next one doubles, except within ``cooldown`` steps of a rejection
+(doubling straight back into the step that failed wastes a factorization).  Newton
+starts from ``x_tilde + beta h^2 a_n``, the new position if the acceleration did not
+change, which is one order better than ``x_tilde``.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
@@ -64,7 +74,7 @@ import scipy.sparse as sp
 
 from ..engine.constraints import AffineConstraint
 from ..engine.linalg import factorize
-from .minimizer import EnergyProblem, NewtonOptions, SolveResult, minimize
+from .minimizer import EnergyProblem, NewtonOptions, SolveResult
 
 
 def smooth_step(x: float | np.ndarray) -> float | np.ndarray:
@@ -213,24 +223,31 @@ class TimeStepOptions:
     first_step, max_step, min_step : float
         First, largest and smallest time step (s).  Steps are ``max_step / 2**k``.
     easy_iterations : int
-        Newton iterations at or below which the next step doubles.
+        Newton iterations at or below which (with a single factorization) the next step
+        doubles.
     max_iterations : int
         Newton iterations of one step before it is rejected and halved.
     cooldown : int
         Accepted steps after a rejection before the step may double again.
+    reuse : int
+        Newton iterations that share one factorization (:func:`solve_step`); 1 is full
+        Newton, a factorization per iteration.
     """
 
     first_step: float = 0.01
     max_step: float = 0.2
     min_step: float = 1e-6
-    easy_iterations: int = 4
+    easy_iterations: int = 6
     max_iterations: int = 25
     cooldown: int = 4
+    reuse: int = 8
 
     def __post_init__(self) -> None:
         if not 0.0 < self.min_step <= self.first_step <= self.max_step:
             raise ValueError("time steps need 0 < min_step <= first_step <= max_step, got "
                              f"{self.min_step}, {self.first_step}, {self.max_step}")
+        if self.reuse < 1:
+            raise ValueError(f"reuse must be >= 1 iteration per factorization, got {self.reuse}")
 
 
 @dataclass
@@ -297,8 +314,8 @@ class DynamicStep:
         The state after the step (its checkpoint).
     rejected : int
         Rejected attempts (halvings) before this step was accepted.
-    rejected_iterations : int
-        Newton iterations (factorizations) spent in those attempts.
+    rejected_iterations, rejected_factorizations : int
+        Newton iterations and factorizations spent in those attempts.
     elastic, kinetic : float
         ``E(x)`` and ``v^T M v / 2`` (J).
     """
@@ -310,6 +327,7 @@ class DynamicStep:
     state: DynamicState
     rejected: int
     rejected_iterations: int
+    rejected_factorizations: int
     elastic: float
     kinetic: float
 
@@ -331,6 +349,131 @@ class DynamicsFailure(RuntimeError):
     def __init__(self, message: str, state: DynamicState) -> None:
         super().__init__(message)
         self.state = state
+
+
+#: Step lengths tried along one Newton direction before the factorization is renewed.
+BACKTRACKING = (1.0, 0.25, 0.0625)
+
+
+def _relaxed(potential: IncrementalPotential, constraint: AffineConstraint, y: np.ndarray,
+             relax: bool) -> tuple[np.ndarray, np.ndarray, float]:
+    """``y`` after the exact membrane relaxation (if ``relax``), its state and ``Pi`` there."""
+    y = y.copy()
+    if relax:
+        columns, eta = potential.relax(constraint.expand(y), constraint)
+        y[columns] += eta
+    x = constraint.expand(y)
+    return y, x, potential.energy(x)
+
+
+def solve_step(
+    potential: IncrementalPotential,
+    x0: np.ndarray,
+    constraint: AffineConstraint,
+    newton: NewtonOptions,
+    max_iterations: int,
+    reuse: int,
+) -> SolveResult:
+    """Minimize the incremental potential of one step by Newton with a reused factorization.
+
+    Parameters
+    ----------
+    potential : IncrementalPotential
+        Set up for the step (:meth:`IncrementalPotential.start`).
+    x0 : ndarray
+        Start (projected onto ``constraint``, then membrane-relaxed).
+    constraint : AffineConstraint
+        The admissible set at the step's load.
+    newton : NewtonOptions
+        ``energy_tol``, ``energy_scale`` and ``relax`` (the rest is the static
+        minimizer's).
+    max_iterations : int
+        Iterations (residual evaluations) before giving up.
+    reuse : int
+        Iterations per factorization of the Hessian ``T^T (K + k M) T``.
+
+    Returns
+    -------
+    SolveResult
+        ``converged`` as in :func:`annulus.solve.minimizer.minimize`: the Newton decrement
+        and the scaled residual below ``energy_tol * max(|Pi|, energy_scale)``.  The solve
+        fails at once (``converged = False``) when a factorization finds the Hessian not
+        positive definite: the step is then too long for the mass to dominate the
+        instability, and :func:`integrate` halves it.  ``negative_eigenvalues`` is 0 when
+        every factorization was positive definite.
+
+    Notes
+    -------
+    The Newton direction ``d = -A^{-1} r`` of a positive definite (possibly stale) ``A``
+    is a descent direction of ``Pi``; it is tried at the lengths :data:`BACKTRACKING`
+    (each followed by the membrane relaxation), and when none lowers ``Pi`` the Hessian is
+    refactorized at the current iterate.  A fresh factorization whose direction lowers
+    nothing ends the solve (``Pi`` is stationary to round-off but the tolerance is not met).
+    """
+    y, x, energy = _relaxed(potential, constraint, constraint.restrict(np.asarray(x0, float)),
+                            newton.relax)
+    result = SolveResult(x=x, converged=False, iterations=0, reason="", negative_eigenvalues=0)
+    factor, age = None, 0
+    for _ in range(max_iterations):
+        tic = time.perf_counter()
+        if factor is None or age >= reuse:
+            R, K = potential.linearize(x)
+            A = constraint.reduce_matrix(K)
+            diag = np.abs(A.diagonal())
+            weights = np.where(diag > 0.0, diag, 1.0)
+            result.timing["assembly"] += time.perf_counter() - tic
+            tic = time.perf_counter()
+            factor, age = factorize(A, inertia=False), 0
+            result.factorizations += 1
+            if factor is None:
+                result.timing["solve"] += time.perf_counter() - tic
+                result.negative_eigenvalues = -1
+                result.reason = "Hessian of the incremental potential not positive definite"
+                return result
+        else:
+            R = potential.residual(x)
+            result.timing["assembly"] += time.perf_counter() - tic
+            tic = time.perf_counter()
+        r = constraint.reduce(R)
+        d = factor.solve(-r)
+        result.timing["solve"] += time.perf_counter() - tic
+        age += 1
+        result.iterations += 1
+        result.energy_history.append(energy)
+        if not (np.isfinite(energy) and np.all(np.isfinite(r))):
+            result.reason = "non-finite energy or residual"
+            return result
+        rho2, decrement = float(np.sum(r**2 / weights)), float(-(r @ d))
+        result.residual_history.append(rho2)
+        result.decrement_history.append(decrement)
+        unit = max(abs(energy), newton.energy_scale)
+        tolerance = newton.energy_tol * unit
+        round_off = 1e3 * np.finfo(float).eps * unit
+        if decrement <= tolerance and rho2 <= tolerance:
+            # The converged step is taken too, as the static minimizer does: it squares
+            # the remaining error of a fresh factorization.
+            trial = _relaxed(potential, constraint, y + d, newton.relax)
+            if np.isfinite(trial[2]) and trial[2] <= energy + tolerance:
+                y, x, energy = trial
+            result.x, result.converged, result.reason = x, True, "converged"
+            result.energy_history.append(energy)
+            return result
+        for length in BACKTRACKING:
+            trial = _relaxed(potential, constraint, y + length * d, newton.relax)
+            if np.isfinite(trial[2]) and trial[2] <= energy + round_off:
+                y, x, energy = trial
+                result.x = x
+                break
+        else:
+            if age == 1:
+                result.reason = "no descent along a fresh Newton direction (round-off)"
+                result.energy_history.append(energy)
+                return result
+            factor = None
+    result.x = x
+    result.energy_history.append(energy)
+    result.reason = f"no convergence in {max_iterations} iterations"
+    return result
 
 
 def initial_state(problem: ForceProblem, x0: np.ndarray, options: TimeStepOptions) -> DynamicState:
@@ -373,8 +516,8 @@ def integrate(
     options : TimeStepOptions, optional
         Step control.
     newton : NewtonOptions, optional
-        Tolerances of each step's minimization (``max_iterations`` and ``max_shifts`` are
-        overridden: a step that needs a shift is rejected, not shifted).
+        Tolerances of each step's minimization (:func:`solve_step`; its iteration limit
+        and reuse come from ``options``).
     on_step : callable, optional
         Called with each accepted :class:`DynamicStep`.
 
@@ -390,11 +533,10 @@ def integrate(
         When a step fails even at ``options.min_step``; it carries the last accepted state.
     """
     options = options or TimeStepOptions()
-    newton = replace(newton or NewtonOptions(), max_iterations=options.max_iterations,
-                     max_shifts=0)
+    newton = newton or NewtonOptions()
     problem, M, c = potential.problem, potential.mass, potential.damping
     level, rejected, reason, calm = state.level, 0, "no step tried", state.calm
-    wasted = 0
+    wasted = wasted_factorizations = 0
     while state.time < t_end * (1 - 1e-12):
         h_level = options.max_step / 2.0**level
         if h_level < options.min_step * (1 - 1e-12):
@@ -407,12 +549,13 @@ def integrate(
         constraint = constraint_at(load)
         potential.start(state.x, state.v, state.a, h)
         guess = potential.x_tilde + potential.scheme.beta * h * h * state.a
-        result = minimize(potential, guess, constraint, newton)
+        result = solve_step(potential, guess, constraint, newton, options.max_iterations,
+                            options.reuse)
         if not result.converged:
             level, rejected, reason, calm = level + 1, rejected + 1, result.reason, 0
             wasted += result.iterations
+            wasted_factorizations += result.factorizations
             continue
-        result.factor = result.factor_x = None  # not reused: free it now
         x = result.x
         a, v = potential.acceleration(x), potential.velocity(x)
         force = potential.residual(x)
@@ -420,12 +563,13 @@ def integrate(
         work = state.work + 0.5 * (state.force + force) @ dx
         dissipated = state.dissipated + 0.5 * c * ((M @ state.v) + (M @ v)) @ dx
         calm += 1
-        if result.iterations <= options.easy_iterations and level > 0 and calm > options.cooldown:
+        easy = result.factorizations == 1 and result.iterations <= options.easy_iterations
+        if easy and level > 0 and calm > options.cooldown:
             level -= 1
         state = DynamicState(x, v, a, force, time, level, work, dissipated, state.energy0, calm)
-        step = DynamicStep(time, load, h, result, state, rejected, wasted, problem.energy(x),
-                           0.5 * v @ (M @ v))
-        rejected = wasted = 0
+        step = DynamicStep(time, load, h, result, state, rejected, wasted,
+                           wasted_factorizations, problem.energy(x), 0.5 * v @ (M @ v))
+        rejected = wasted = wasted_factorizations = 0
         if on_step is not None:
             on_step(step)
     return state
