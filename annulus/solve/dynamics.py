@@ -353,6 +353,10 @@ class DynamicsFailure(RuntimeError):
 
 #: Step lengths tried along one Newton direction before the factorization is renewed.
 BACKTRACKING = (1.0, 0.25, 0.0625)
+#: A reused factorization is renewed when an iteration reduced the scaled residual
+#: ``rho^2`` by less than this factor (a contraction of ``sqrt(0.1) = 0.32`` in norm):
+#: then one fresh Newton iteration costs less than the several stale ones it saves.
+CONTRACTION = 0.1
 
 
 def _relaxed(potential: IncrementalPotential, constraint: AffineConstraint, y: np.ndarray,
@@ -406,17 +410,25 @@ def solve_step(
     -------
     The Newton direction ``d = -A^{-1} r`` of a positive definite (possibly stale) ``A``
     is a descent direction of ``Pi``; it is tried at the lengths :data:`BACKTRACKING`
-    (each followed by the membrane relaxation), and when none lowers ``Pi`` the Hessian is
-    refactorized at the current iterate.  A fresh factorization whose direction lowers
+    (each followed by the membrane relaxation), and when none lowers ``Pi``, or the last
+    iteration contracted the residual by less than :data:`CONTRACTION`, or ``reuse``
+    iterations have used the factorization, the Hessian is refactorized at the current
+    iterate.  A fresh factorization whose direction lowers
     nothing ends the solve (``Pi`` is stationary to round-off but the tolerance is not met).
     """
     y, x, energy = _relaxed(potential, constraint, constraint.restrict(np.asarray(x0, float)),
                             newton.relax)
     result = SolveResult(x=x, converged=False, iterations=0, reason="", negative_eigenvalues=0)
-    factor, age = None, 0
+    factor, weights, age, previous = None, None, 0, np.inf
     for _ in range(max_iterations):
         tic = time.perf_counter()
-        if factor is None or age >= reuse:
+        if factor is not None:
+            R = potential.residual(x)
+            r = constraint.reduce(R)
+            rho2 = float(np.sum(r**2 / weights))
+            if age >= reuse or rho2 > CONTRACTION * previous:
+                factor = None  # stale: K has moved too far from the factorized Hessian
+        if factor is None:
             R, K = potential.linearize(x)
             A = constraint.reduce_matrix(K)
             diag = np.abs(A.diagonal())
@@ -431,7 +443,6 @@ def solve_step(
                 result.reason = "Hessian of the incremental potential not positive definite"
                 return result
         else:
-            R = potential.residual(x)
             result.timing["assembly"] += time.perf_counter() - tic
             tic = time.perf_counter()
         r = constraint.reduce(R)
@@ -444,6 +455,7 @@ def solve_step(
             result.reason = "non-finite energy or residual"
             return result
         rho2, decrement = float(np.sum(r**2 / weights)), float(-(r @ d))
+        previous = rho2
         result.residual_history.append(rho2)
         result.decrement_history.append(decrement)
         unit = max(abs(energy), newton.energy_scale)
