@@ -287,19 +287,17 @@ def _figures(setup: InnerLame, x: np.ndarray, record: dict, folder: Path) -> Non
     plots.slope_curves(record["steps"], setup.scene.w, folder / "slopes.png")
 
 
-#: The paper's criterion for a quasi-static dynamic run: kinetic energy at most 5 % of elastic.
-KINETIC_CRITERION = 0.05
-
-
 def _outer_dw_modes(setup: InnerLame, x: np.ndarray) -> tuple[int, float]:
     """Fourier mode of ``w - w0`` on the outer rim, and ``max |w - w0|`` over the sheet."""
     _, w = nodal_fields(setup, x)
     dw = w - setup.w0[setup.space.bending_basis.nodal_dofs[0]]
     ring = setup.full_ring(np.vstack([setup.mesh.p, dw]), setup.scene.n_r)[2]
-    theta = np.linspace(0.0, 2 * np.pi, ring.size, endpoint=False)
     if np.ptp(ring) == 0.0:
         return 0, 0.0
-    return obs.fourier_wavenumber(theta, ring, kmax=ring.size // 3), float(np.abs(dw).max())
+    # The outer-rim nodes are equally spaced in theta, where the least-squares fit of
+    # obs.fourier_wavenumber is the discrete Fourier transform: the same mode, at FFT cost.
+    amplitude = np.abs(np.fft.rfft(ring)[1: ring.size // 3 + 1])
+    return int(np.argmax(amplitude)) + 1, float(np.abs(dw).max())
 
 
 def _dynamic_record(setup: InnerLame, step: DynamicStep, full: bool) -> dict:
@@ -326,35 +324,14 @@ def _dynamic_record(setup: InnerLame, step: DynamicStep, full: bool) -> dict:
         "newton_iterations": step.solve.iterations,
         "rejected_steps": step.rejected,
         "rejected_iterations": step.rejected_iterations,
+        "factorizations": step.solve.factorizations,
+        "rejected_factorizations": step.rejected_factorizations,
         "timing": dict(step.solve.timing),
         "energy_total": n * step.elastic,
     }
     if full:
         record = {**measure(setup, step.x, step.load), **record}
     return record
-
-
-def kinetic_summary(steps: list[dict], t: float) -> dict:
-    """The paper's kinetic criterion over the dynamic steps of a run.
-
-    The onset of wrinkling is the first step where ``max |w - w0|`` exceeds the thickness
-    ``t``.  Returns the onset time and Delta, the largest ``K / E`` after it, whether that
-    meets :data:`KINETIC_CRITERION`, and the Delta after which ``K / E`` stays below it.
-    """
-    dynamic = [s for s in steps if s.get("stage") == "dynamic"]
-    onset = next((i for i, s in enumerate(dynamic) if s["max_dw"] > t), None)
-    if onset is None:
-        return {"onset_time": None, "onset_delta": None, "kinetic_ratio_max_after_onset": None,
-                "criterion": KINETIC_CRITERION, "criterion_met": None,
-                "delta_below_criterion": None}
-    after = dynamic[onset:]
-    peak = max(s["kinetic_ratio"] for s in after)
-    above = [i for i, s in enumerate(after) if s["kinetic_ratio"] > KINETIC_CRITERION]
-    below = after[above[-1] + 1]["delta"] if above and above[-1] + 1 < len(after) else (
-        None if above else after[0]["delta"])
-    return {"onset_time": after[0]["time"], "onset_delta": after[0]["delta"],
-            "kinetic_ratio_max_after_onset": peak, "criterion": KINETIC_CRITERION,
-            "criterion_met": peak <= KINETIC_CRITERION, "delta_below_criterion": below}
 
 
 def _write_series(folder: Path, steps: list[dict]) -> None:
@@ -396,7 +373,7 @@ def run_dynamic(
     if resume is None:
         record = {"schema": io.SCHEMA, "status": "running", "reason": "",
                   "params": scene.to_dict(), "steps": [], "snaps": [], "handoff": None,
-                  "timing": {"wall_s": 0.0}}
+                  "warnings": [], "timing": {"wall_s": 0.0}}
         start = initial_state(setup.problem, setup.reference_state(), options)
     else:
         record, start = resume
@@ -456,7 +433,8 @@ def run_dynamic(
         record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
         io.write_json(folder / "result.json", record)
         raise
-    record["dynamics"] = kinetic_summary(record["steps"], scene.t)
+    record["dynamics"] = validity.kinetic_summary(record["steps"], scene.t)
+    record["warnings"] = validity.warnings(scene, record["steps"])
     record["snaps"] = _snaps([s for s in record["steps"] if s.get("stage") == "static"])
     if final is not None:
         save_fields(setup, final, folder, "final")

@@ -125,13 +125,13 @@ def test_smooth_step():
     assert smooth_step_inverse(smooth_step(0.3)) == pytest.approx(0.3, abs=1e-12)
 
 
-def _short_run(scheme, damping):
+def _short_run(scheme, damping, reuse=TimeStepOptions.reuse, inplane=True):
     """0.15 s of the SMALL scene's ramp: wrinkles start, so the energy is far from quadratic."""
     scene = load_scene(None, {**SMALL, "scheme": scheme, "damping": damping})
     setup = InnerLame(scene)
-    mass = mass_matrix(setup.space, scene.material, scene.density, inplane=True)
+    mass = mass_matrix(setup.space, scene.material, scene.density, inplane=inplane)
     potential = IncrementalPotential(setup.problem, mass, SCHEMES[scheme], damping)
-    options = TimeStepOptions(first_step=0.005, max_step=0.005)
+    options = TimeStepOptions(first_step=0.005, max_step=0.005, reuse=reuse)
     start = initial_state(setup.problem, setup.reference_state(), options)
     steps = []
     final = integrate(potential, setup.constraint,
@@ -162,6 +162,18 @@ def test_energy_balance_with_damping():
     assert backward[-1].balance_error > 1e-3 * work
 
 
+def test_reused_factorization_gives_the_full_newton_result():
+    """One factorization per step (the default reuse) reaches the states of full Newton, a
+    factorization per iteration, to the solver tolerance (measured 7e-8 relative over 0.3 s)."""
+    full = _short_run("backward_euler", 5.0, reuse=1, inplane=False)
+    reused = _short_run("backward_euler", 5.0, inplane=False)
+    assert all(s.solve.factorizations == s.solve.iterations for s in full)
+    assert all(s.solve.factorizations == 1 and s.rejected == 0 for s in reused)
+    assert sum(s.solve.iterations for s in reused) > len(reused)  # the factor was reused
+    for a, b in zip(full, reused, strict=True):
+        assert np.linalg.norm(a.x - b.x) < 1e-6 * np.linalg.norm(a.x)
+
+
 def test_dynamic_run_records_and_resumes(tmp_path):
     """A short run writes every per-step field; an interrupted run resumes to the same result."""
     scene = load_scene(None, SMALL)
@@ -176,6 +188,10 @@ def test_dynamic_run_records_and_resumes(tmp_path):
     assert "alpha_in" in steps[-1] and "frame" in steps[-1]
     summary = reference["dynamics"]
     assert summary["onset_delta"] is not None and summary["kinetic_ratio_max_after_onset"] > 0
+    # T = 0.5 s is far too fast for the paper's criterion: the run says so
+    assert summary["kinetic_ratio_max_after_onset"] > 0.05 and not summary["criterion_met"]
+    kinetic = [w for w in reference["warnings"] if "kinetic energy" in w]
+    assert len(kinetic) == 1 and f"{summary['kinetic_ratio_max_after_onset']:.3g}" in kinetic[0]
     folder = tmp_path / "reference"
     series = (folder / "series.pvd").read_text()
     frames = [s["frame"] for s in steps if "frame" in s]
@@ -200,6 +216,34 @@ def test_dynamic_run_records_and_resumes(tmp_path):
     a = np.load(folder / "final.npz")["x"]
     b = np.load(tmp_path / "killed" / "final.npz")["x"]
     assert np.array_equal(a, b)
+
+
+def _dynamic_step(time, ratio, max_dw, m=6, m_fourier_dw=6, full=False):
+    step = {"stage": "dynamic", "time": time, "delta": 0.1 * time, "kinetic_ratio": ratio,
+            "max_dw": max_dw, "m": m, "m_fourier_dw": m_fourier_dw}
+    if full:
+        step.update(alpha_in=0.3, energy={"bending_outer": 1.0, "stretching_outer": 0.01})
+    return step
+
+
+def test_dynamic_validity_warnings():
+    """The kinetic criterion counts only after the onset (max |w - w0| > t) and fires just
+    above 5 %; the wavelength check takes the finer of the two wavenumber measures."""
+    from annulus.observe import validity
+
+    scene = load_scene(None, {**SMALL, "n_theta": 192})
+    t, limit = scene.t, validity.KINETIC_CRITERION
+    calm = [_dynamic_step(0.1, 0.9, 0.1 * t), _dynamic_step(0.2, 0.99 * limit, 2 * t),
+            _dynamic_step(0.3, 0.01, 3 * t, full=True)]
+    assert validity.warnings(scene, calm) == []  # 0.9 is before the onset
+    hot = [*calm[:1], _dynamic_step(0.2, 1.01 * limit, 2 * t), *calm[2:]]
+    (warning,) = validity.warnings(scene, hot)
+    assert "kinetic energy reaches 0.0505" in warning and "after Delta = 0.03" in warning
+    assert validity.kinetic_summary(hot, t)["delta_below_criterion"] == pytest.approx(0.03)
+    fine = [*calm[:2], _dynamic_step(0.3, 0.01, 3 * t, m=6, m_fourier_dw=13, full=True)]
+    (warning,) = validity.warnings(scene, fine)  # 192 / 13 = 14.8 < 16
+    assert "m = 13" in warning
+    assert validity.warnings(scene, calm[:2]) == []  # nothing fully measured yet
 
 
 def test_hybrid_hands_off_to_the_static_path(tmp_path):
