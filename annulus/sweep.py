@@ -156,11 +156,14 @@ def case_id(scene: dict) -> str:
 
 
 def run_case(scene: dict, folder: str) -> dict:
-    """Run one case in ``folder`` (the task a Dask worker executes); never raises.
+    """Run one case in ``folder`` (the task a Dask worker executes); never raises an Exception.
 
     A complete or failed run already in ``folder`` is reused, an interrupted one is resumed
     from its checkpoint (:func:`annulus.simulation.load_checkpoint`), anything else is run
-    from the start.  Errors become a ``failed`` row with the reason.
+    from the start.  An exception that escapes the run (a ``MemoryError`` while resuming, an
+    error while writing the final fields, ...) becomes a ``failed`` row with the reason, and
+    the run's ``result.json``, if it has one, is marked ``failed`` with the same reason
+    (:func:`record_end`): the two always agree, and every accepted step is kept.
 
     Returns
     -------
@@ -180,8 +183,78 @@ def run_case(scene: dict, folder: str) -> dict:
                 resume = None
             record = run_scene(parsed, folder, overwrite=True, resume=resume)
     except Exception as err:  # a case's failure, whatever it is, must not stop the sweep
-        return _row(scene, folder, None, f"{type(err).__name__}: {err}")
+        reason = f"{type(err).__name__}: {err}"
+        return _row(scene, folder, record_end(folder, "failed", reason), reason)
     return _row(scene, folder, record)
+
+
+def record_end(folder: Path, status: str, reason: str) -> dict | None:
+    """Make the run in ``folder`` say how it ended when the run itself could not.
+
+    The run's last record is the longer of ``result.json`` and the checkpoint's
+    (``state.npz`` is written first, so it may hold one more step).  A record that says
+    ``running`` (the run was stopped from outside: a lost worker, an exception that escaped
+    it, a stopped sweep) gets ``status`` and ``reason``; a ``complete`` one whose run then
+    raised (``status`` ``failed``: its final fields or plots are missing) becomes ``failed``;
+    a ``failed`` one keeps its own reason with ``reason`` appended.  The record is written
+    back to ``result.json`` atomically; ``state.npz`` is left as it is, so
+    ``annulus run --resume`` continues from the last accepted step.
+
+    Parameters
+    ----------
+    folder : Path
+        The case's run folder.
+    status : {"failed", "interrupted"}
+        How the case ended.
+    reason : str
+        Why, in one line.
+
+    Returns
+    -------
+    dict or None
+        The record as written, or None if the folder holds no readable run (nothing was
+        computed, nothing is written).
+    """
+    folder = Path(folder)
+    record = _latest_record(folder)
+    if record is None:
+        return None
+    if status == "interrupted" and record.get("status") != "running":
+        return record  # the run ended by itself before the sweep stopped
+    if record.get("status") == "failed" and record.get("reason"):
+        if reason not in record["reason"]:
+            record["reason"] = f"{record['reason']}; then {reason}"
+    elif record.get("status") == "complete":
+        record["status"] = "failed"
+        record["reason"] = f"{reason} (after the last step: final fields or plots missing)"
+    else:
+        record["status"], record["reason"] = status, reason
+    try:
+        io.write_json(folder / "result.json", record)
+    except OSError:
+        return None  # the folder cannot be written: the catalog alone records the end
+    return record
+
+
+def _latest_record(folder: Path) -> dict | None:
+    """The record of ``result.json`` or of the checkpoint, whichever has more steps."""
+    import numpy as np
+
+    found = []
+    try:
+        found.append(json.loads((folder / "result.json").read_text()))
+    except (OSError, ValueError):
+        pass
+    try:
+        with np.load(folder / "state.npz") as data:
+            found.append(json.loads(str(data["record"])))
+    except Exception:  # zipfile, pickle, json and numpy each raise their own kinds
+        pass
+    found = [r for r in found if isinstance(r, dict) and isinstance(r.get("steps"), list)
+             and "timing" in r]
+    if not found:
+        return None
+    return max(found, key=lambda r: len(r["steps"]))  # result.json first on a tie
 
 
 def _finished(folder: Path) -> dict | None:
@@ -289,9 +362,9 @@ def run_sweep(
     Returns
     -------
     list of dict
-        The catalog rows, in the order of ``cases``.  ``status`` is ``complete``, ``failed``
-        (with ``reason``) or, for a case that the cluster could not run, ``failed`` with the
-        cluster's error.  The catalog is rewritten after every finished case.
+        The catalog rows of ``cases``, in their order.  ``status`` is ``complete`` or
+        ``failed`` (with ``reason``: the run's own, the exception in its worker, or the
+        cluster's error for a lost worker); the case's ``result.json`` says the same.
 
     Raises
     ------
@@ -300,6 +373,15 @@ def run_sweep(
         been started then.
     OSError
         The scheduler cannot be reached (nothing started either).
+    KeyboardInterrupt
+        After the catalog is written: every case stopped part-way is ``interrupted`` there and
+        in its ``result.json`` (a rerun resumes it), every case not started ``pending``.
+
+    Notes
+    -----
+    The catalog keeps every case the folder holds: rows of cases not in ``cases`` (an earlier
+    call with other cases, a case folder the catalog lost) are kept as they were, so a sweep
+    of a sub-list never drops rows.  The catalog is rewritten after every finished case.
     """
     out = Path(out)
     if workers < 1:
@@ -315,22 +397,87 @@ def run_sweep(
     for scene, folder in zip(scenes, folders, strict=True):
         record = _finished(folder)
         rows.append(_pending(scene, folder) if record is None else _row(scene, folder, record))
+    catalog = _Catalog(out, rows)
     todo = [k for k, row in enumerate(rows) if row["status"] == "pending"]
     if not todo:
-        write_catalog(rows, out)
+        catalog.write()
         return rows
-    with _client(workers, scheduler) as client:
-        write_catalog(rows, out)
-        bar = None
-        if not quiet:
-            from tqdm import tqdm
+    local = scheduler is None
+    try:
+        with _client(workers, scheduler) as client:
+            catalog.write()
+            bar = None
+            if not quiet:
+                from tqdm import tqdm
 
-            bar = tqdm(total=len(rows), initial=len(rows) - len(todo), unit="case")
+                bar = tqdm(total=len(rows), initial=len(rows) - len(todo), unit="case")
+            try:
+                _compute(client, scenes, folders, rows, todo, catalog, bar)
+            finally:
+                if bar is not None:
+                    bar.close()
+    except KeyboardInterrupt:
+        # The local cluster is closed by now, so no worker writes into a case folder any more;
+        # a remote cluster's workers may still run their tasks (Dask cannot stop a running
+        # task), so their folders are only read.
+        for k in todo:
+            if rows[k]["status"] == "pending":
+                rows[k] = _interrupted(scenes[k], folders[k], write=local)
+        catalog.write()
+        raise
+    return rows
+
+
+def _interrupted(scene: dict, folder: Path, write: bool) -> dict:
+    """The row of a case the sweep stopped: ``interrupted`` if it has accepted steps."""
+    reason = "the sweep was interrupted; rerun it to continue this case"
+    record = record_end(folder, "interrupted", reason) if write else _latest_record(folder)
+    if record is None or not record["steps"] or record["status"] == "running":
+        return _pending(scene, folder)  # not started, or (remote) possibly still running
+    return _row(scene, folder, record)
+
+
+class _Catalog:
+    """The folder's catalog: the rows of this call merged into every row it held before.
+
+    Rows keep their earlier order; new cases are appended in the order of the call.  The
+    rows it held come from ``catalog.json`` and, for case folders missing there (a deleted
+    or damaged catalog), from their ``result.json``.
+    """
+
+    def __init__(self, out: Path, rows: list[dict]) -> None:
+        self.out, self.rows = Path(out), rows
+        self.kept = _previous_rows(self.out)
+        self.order = list(self.kept) + [r["id"] for r in rows if r["id"] not in self.kept]
+
+    def write(self) -> None:
+        merged = {**self.kept, **{r["id"]: r for r in self.rows}}
+        write_catalog([merged[i] for i in self.order], self.out)
+
+
+def _previous_rows(out: Path) -> dict[str, dict]:
+    """Rows already in ``out``'s catalog, then rows for case folders it does not list."""
+    rows = {}
+    try:
+        previous = json.loads((out / "catalog.json").read_text())["cases"]
+    except (OSError, ValueError, KeyError, TypeError):
+        previous = []
+    for row in previous if isinstance(previous, list) else []:
+        if isinstance(row, dict) and isinstance(row.get("id"), str):
+            rows[row["id"]] = {c: row.get(c) for c in COLUMNS}
+    for folder in sorted((out / "cases").glob("*/")) if (out / "cases").is_dir() else []:
+        if folder.name in rows:
+            continue
+        record = _latest_record(folder)
         try:
-            _compute(client, scenes, folders, rows, todo, out, bar)
-        finally:
-            if bar is not None:
-                bar.close()
+            if record is None or case_id(record["params"]) != folder.name:
+                continue  # not a case of this code's scenes: no row can be made for it
+        except (KeyError, TypeError, ValueError):
+            continue
+        scene = load_scene(None, record["params"]).to_dict()
+        folder = folder.resolve()
+        unfinished = record["status"] == "running"  # stopped from outside: not finished
+        rows[folder.name] = _pending(scene, folder) if unfinished else _row(scene, folder, record)
     return rows
 
 
@@ -371,7 +518,7 @@ def _client(workers: int, scheduler: str | None):
                 raise
 
 
-def _compute(client, scenes, folders, rows, todo, out, bar) -> None:
+def _compute(client, scenes, folders, rows, todo, catalog, bar) -> None:
     """Submit the pending cases and fill in their rows as they finish."""
     from dask.distributed import as_completed
 
@@ -383,8 +530,10 @@ def _compute(client, scenes, folders, rows, todo, out, bar) -> None:
         try:
             rows[k] = future.result()
         except Exception as err:  # the cluster lost the task (e.g. a killed worker)
-            rows[k] = _row(scenes[k], folders[k], None, f"{type(err).__name__}: {err}")
-        write_catalog(rows, out)
+            reason = f"{type(err).__name__}: {err}"
+            rows[k] = _row(scenes[k], folders[k], record_end(folders[k], "failed", reason),
+                           reason)
+        catalog.write()
         if bar is not None:
             bar.update(1)
             bar.set_postfix(failed=sum(r["status"] == "failed" for r in rows),

@@ -1,8 +1,14 @@
-"""``annulus sweep``: spec expansion, a 3-case sweep on 2 Dask workers, reuse, failures, resume."""
+"""``annulus sweep``: spec expansion, a 3-case sweep on 2 Dask workers, reuse, failures, resume.
+
+Every way a case can end (the run's own failure, an exception or a ``MemoryError`` that
+escapes it, a killed worker, Ctrl-C) leaves its ``result.json`` and the catalog agreeing,
+with every accepted step kept; a sweep of a sub-list keeps the catalog's other rows.
+"""
 
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -228,3 +234,163 @@ def test_killed_sweep_completes_on_rerun_with_the_same_catalog(tmp_path, referen
     rerun = ["sweep", str(spec), "--out", str(out), "--scheduler", cluster.scheduler_address]
     assert main([*rerun, "--quiet"]) == 0
     _same_rows(_catalog(out), _catalog(reference[0] / "sweep"))
+
+
+#: One case of :data:`SPEC` (its first grid point), for the tests that run a case directly.
+CASE = {"w": 0.5, "t": 5e-3, "n_r": 3, "n_theta": 48, "imperfection": "mode 6",
+        "amplitude": 2.0, "sector": 1, "delta_max": 0.006, "max_step": 1e-3}
+
+
+class _Stop(BaseException):
+    """Stops a run from outside, as a killed process does: no handler of the run sees it."""
+
+
+def _partial_run(folder: Path, steps: int = 2) -> dict:
+    """A run of :data:`CASE` stopped from outside after ``steps`` accepted steps."""
+    from annulus.scenes.scene import load_scene
+    from annulus.simulation import run_scene
+
+    accepted = []
+
+    def stop(step, measured):
+        accepted.append(step)
+        if len(accepted) == steps:
+            raise _Stop
+
+    with pytest.raises(_Stop):
+        run_scene(load_scene(None, CASE), folder, progress=stop)
+    record = _result(folder)
+    assert record["status"] == "running" and len(record["steps"]) == steps
+    return record
+
+
+def _result(folder: Path) -> dict:
+    return json.loads((Path(folder) / "result.json").read_text())
+
+
+def _agree(row: dict, record: dict) -> None:
+    """A catalog row says what its case's result.json says, down to the last step."""
+    assert row["status"] == record["status"] and row["reason"] == record["reason"]
+    assert row["steps"] == len(record["steps"])
+    assert row["delta"] == record["steps"][-1]["delta"]
+    assert row["energy_total"] == record["steps"][-1]["energy_total"]
+
+
+def test_memory_error_outside_the_run_marks_result_and_catalog_failed(tmp_path, monkeypatch):
+    from annulus.simulation import load_checkpoint
+
+    folder = tmp_path / "cases" / sweep.case_id(CASE)
+    before = _partial_run(folder)
+
+    def out_of_memory(scene):
+        raise MemoryError("cannot allocate the tangent")
+
+    monkeypatch.setattr("annulus.simulation.discretize", out_of_memory)  # resuming needs it
+    row = sweep.run_case(CASE, str(folder))
+    after = _result(folder)
+    assert row["status"] == "failed" and row["reason"] == "MemoryError: cannot allocate the tangent"
+    _agree(row, after)
+    assert after["steps"] == before["steps"]  # nothing computed is lost ...
+    record, path = load_checkpoint(folder)  # ... and annulus run --resume continues from it
+    assert record["steps"] == before["steps"] and path.loads[-1] == before["steps"][-1]["delta"]
+    _agree(sweep.run_case(CASE, str(folder)), after)  # a rerun reuses the failed case as it is
+
+
+def test_an_error_after_the_last_step_fails_the_case_in_both(tmp_path, monkeypatch):
+    def disk_full(*args, **kwargs):
+        raise OSError("No space left on device")
+
+    monkeypatch.setattr("annulus.simulation.save_fields", disk_full)
+    folder = tmp_path / "case"
+    row = sweep.run_case(CASE, str(folder))
+    record = _result(folder)
+    assert row["status"] == "failed" and "No space left on device" in row["reason"]
+    assert "final fields or plots missing" in row["reason"]
+    _agree(row, record)
+    assert record["steps"][-1]["delta"] == pytest.approx(CASE["delta_max"])
+
+
+def _exit_after_two_steps():
+    """Installed in a worker: its process dies at the third measured step, like an OOM kill."""
+    import os
+
+    import annulus.simulation as simulation
+
+    measure, calls = simulation.measure, []
+
+    def dying(*args, **kwargs):
+        calls.append(None)
+        if len(calls) > 2:
+            os._exit(1)
+        return measure(*args, **kwargs)
+
+    simulation.measure = dying
+
+
+def test_a_killed_worker_marks_result_and_catalog_failed(tmp_path):
+    import logging
+
+    import cloudpickle
+    import dask
+    from dask.distributed import Client, LocalCluster
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])  # workers cannot import tests
+    out = tmp_path / "sweep"
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}), LocalCluster(
+            n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0",
+            silence_logs=logging.CRITICAL) as local, Client(local) as client:
+        client.run(_exit_after_two_steps)
+        (row,) = sweep.run_sweep([CASE], out, scheduler=local.scheduler_address)
+    record = _result(row["folder"])
+    assert row["status"] == "failed" and row["reason"].startswith("KilledWorker")
+    _agree(row, record)
+    assert len(record["steps"]) == 2  # the two steps measured before the worker died
+    assert _catalog(out) == [_nan_to_none(row)]
+
+
+def test_ctrl_c_leaves_every_case_interrupted_or_pending_in_both(tmp_path):
+    # Longer paths than SPEC's, so that Ctrl-C finds cases part-way.
+    spec = _write(tmp_path, SPEC.replace("delta_max = 0.006", "delta_max = 0.05"))
+    out = tmp_path / "sweep"
+    command = [sys.executable, "-m", "annulus.cli", "sweep", str(spec), "--out", str(out),
+               "--workers", "2", "--quiet"]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                               start_new_session=True)
+    deadline, reached = time.monotonic() + 120, False
+    while time.monotonic() < deadline and process.poll() is None and not reached:
+        reached = _partial(out)
+        time.sleep(0.02)
+    os.killpg(process.pid, signal.SIGINT)  # what Ctrl-C in a terminal does: the whole group
+    _, err = process.communicate(timeout=120)
+    assert reached and process.returncode == 130, err.decode()
+    statuses = []
+    for row in _catalog(out):
+        statuses.append(row["status"])
+        if row["status"] == "pending":
+            assert not (Path(row["folder"]) / "result.json").exists()
+            continue
+        record = _result(row["folder"])
+        assert row["status"] == record["status"] in ("complete", "interrupted")
+        _agree(row, record)
+    assert "interrupted" in statuses
+    row = next(r for r in _catalog(out) if r["status"] == "interrupted")
+    case = {k: row[k] for k in sweep.SCENE_KEYS}
+    case["mode_band"] = tuple(case["mode_band"])
+    done = sweep.run_case(case, row["folder"])  # what a rerun does with it: resume
+    assert done["status"] == "complete" and done["steps"] > row["steps"]
+    assert done["delta"] == pytest.approx(0.05)
+
+
+def test_a_sweep_of_a_sub_list_keeps_every_row(tmp_path, reference, cluster):
+    out = tmp_path / "sweep"
+    shutil.copytree(reference[0] / "sweep", out)
+    cases = sweep.load_spec(reference[0] / "spec.toml")
+    expected = _catalog(out)
+    (row,) = sweep.run_sweep(cases[1:2], out, scheduler=cluster.scheduler_address)
+    assert row["id"] == expected[1]["id"] and row["status"] == "complete"
+    _same_rows(_catalog(out), expected)  # all three rows, in their order
+    (out / "catalog.json").unlink()  # a lost catalog is rebuilt from the case folders
+    sweep.run_sweep(cases[2:], out, scheduler=cluster.scheduler_address)
+    assert sorted(r["id"] for r in _catalog(out)) == sorted(r["id"] for r in expected)
+    _same_rows(sorted(_catalog(out), key=lambda r: r["id"]),
+               sorted(expected, key=lambda r: r["id"]))

@@ -79,7 +79,8 @@ def run_cases(cases: list[dict], out: Path, workers: int = 2,
     """Run every scene of ``cases`` with :func:`annulus.sweep.run_sweep` and return their records.
 
     The sweep folder is ``out`` itself: runs land in ``out/cases/<id>/`` (reused when
-    complete, resumed when interrupted) and ``out/catalog.csv`` lists the cases of this call.
+    complete, resumed when interrupted) and ``out/catalog.csv`` keeps a row for every case
+    of the folder, this call's and earlier ones'.
 
     Returns
     -------
