@@ -12,14 +12,14 @@ import time
 from pathlib import Path
 
 from . import fig2b, fig3, fig4a, fig4b, fig4c, fig5, figS4, figS5a, figS5b, lame_extent
-from .common import FULL, QUICK, SIZES, TEST, FigureError, Size, run_cases
+from .common import FULL, QUICK, SIZES, FigureError, Size, run_cases
 
 #: Figure name -> module with ``cases(size) -> list[dict]`` (its runs) and
 #: ``make(out, size) -> dict``, in the paper's order; then the figures beyond the paper.
 FIGURES = {"2b": fig2b, "3": fig3, "4a": fig4a, "4b": fig4b, "4c": fig4c, "5": fig5,
            "S4": figS4, "S5a": figS5a, "S5b": figS5b, "lame-extent": lame_extent}
 
-__all__ = ["FIGURES", "FULL", "QUICK", "SIZES", "TEST", "FigureError", "Size", "make_figure"]
+__all__ = ["FIGURES", "FULL", "QUICK", "SIZES", "FigureError", "Size", "make_figure"]
 
 
 def make_figure(name: str, out: Path, size: Size = FULL, workers: int = 2,

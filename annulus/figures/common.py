@@ -35,7 +35,7 @@ class Size:
     Attributes
     ----------
     name : str
-        ``full``, ``quick`` or ``test``.
+        ``full`` or ``quick``.
     elements_per_wavelength : int
         Mesh resolution of every run (``n_theta = N m``, ``n_r = N w``).
     max_step : float
@@ -55,11 +55,11 @@ class Size:
 
 #: The 1 %-accurate mesh (docs/performance.md) and the paper's sample counts.
 FULL = Size("full", ONE_PERCENT_RESOLUTION, 0.02, 16, (5.0, 1.0, 0.2, 0.05))
-#: ``--quick``: a coarse mesh (8 per wavelength) and the smallest honest sample counts.
-QUICK = Size("quick", 8, 0.03, 5, (5.0, 1.0, 0.2))
-#: The tests' size: the coarsest mesh a scene accepts and two amplitudes.
-TEST = Size("test", 6, 0.05, 5, (5.0, 1.0))
-SIZES = {s.name: s for s in (FULL, QUICK, TEST)}
+#: ``--quick`` (what the tests run, docs/figures.md "Quick figures"): a coarse mesh (8 per
+#: wavelength), six of Fig. 4b's samples (the sixth is Fig. 4a's run, so ``figure all
+#: --quick`` runs no extra case for it) and three amplitudes for Fig. 5.
+QUICK = Size("quick", 8, 0.03, 6, (5.0, 1.0, 0.2))
+SIZES = {s.name: s for s in (FULL, QUICK)}
 
 
 def sample_scene(w: float, t: float, m: int, size: Size, amplitude: float = 5.0) -> dict:

@@ -17,19 +17,18 @@ import numpy as np
 
 from .common import Size, line_fit, pyplot, row, run_cases, sample_scene, write_outputs
 
-#: (w, t, m); the first five are the ``--quick`` set; the slowest (thin and wide) come last.
+#: (w, t, m); the first six are the ``--quick`` set; the slowest (thin and wide) come last.
 #: They include the samples of Fig. 4a (0.33, 2.67e-4, 25), 4c's profiles (1, 6.67e-4, 25)
 #: and (0.33, 2.67e-3, 7), Fig. 5 (1, 6.67e-4, 25), S5b (0.33, 1.33e-3, 10) and Fig. 3
-#: (1.67, 1.33e-3, 20).
+#: (1.67, 1.33e-3, 20): the quick set is those runs and (0.67, 1.33e-3, 14).
 SAMPLES = (
     (0.33, 1.33e-3, 10), (0.33, 2.67e-3, 7), (0.67, 1.33e-3, 14), (1.0, 6.67e-4, 25),
-    (1.67, 1.33e-3, 20),
-    (0.33, 6.67e-4, 15), (0.33, 2.67e-4, 25), (0.67, 2.67e-3, 10), (0.67, 6.67e-4, 20),
+    (1.67, 1.33e-3, 20), (0.33, 2.67e-4, 25),
+    (0.33, 6.67e-4, 15), (0.67, 2.67e-3, 10), (0.67, 6.67e-4, 20),
     (1.0, 2.67e-3, 12), (1.0, 1.33e-3, 18), (0.67, 2.67e-4, 30), (1.67, 2.67e-3, 14),
     (1.0, 2.67e-4, 35), (1.67, 6.67e-4, 28), (1.67, 1.33e-4, 35),
 )
 PAPER_PREFACTOR = 0.24
-MEASURES = {"fvk": "strain_theta_outer", "bond": "bond_strain_theta_outer"}
 
 
 def cases(size: Size) -> list[dict]:
