@@ -26,6 +26,8 @@ import tomllib
 from dataclasses import fields
 from pathlib import Path
 
+import numpy as np
+
 from model.predictions import PREDICTION_UNITS
 
 from . import io
@@ -238,8 +240,6 @@ def record_end(folder: Path, status: str, reason: str) -> dict | None:
 
 def _latest_record(folder: Path) -> dict | None:
     """The record of ``result.json`` or of the checkpoint, whichever has more steps."""
-    import numpy as np
-
     found = []
     try:
         found.append(json.loads((folder / "result.json").read_text()))
