@@ -331,6 +331,7 @@ _RUN_FLAGS = {
     "scheme": (str, "'backward_euler' or 'average_acceleration', dynamic protocol"),
     "dynamic_until": (float, "hybrid: dynamics up to this Delta, then quasi-static"),
     "bending": (str, "bending element: 'morley', 'dkt' or 'argyris' (docs/elements.md)"),
+    "kinematics": (str, "'fvk' or 'exact' (geometrically exact, docs/exact.md)"),
 }
 
 

@@ -20,7 +20,13 @@ from . import io, plots
 from .engine.inertia import mass_matrix
 from .observe import observables as obs
 from .observe import validity
-from .observe.measurements import deformed_points, measure, nodal_fields
+from .observe.measurements import (
+    deformed_points,
+    is_exact,
+    measure,
+    nodal_fields,
+    strain_field,
+)
 from .observe.wrinkled_zone import measure_lame
 from .scenes import InnerLame, Scene, discretize
 from .scenes.symmetry import rotate_copies
@@ -76,9 +82,9 @@ def save_fields(setup: InnerLame, x: np.ndarray, folder: Path, name: str) -> Non
     """Write ``name.vtu`` (ParaView) and ``name.npz`` (reload) for state ``x``."""
     u, w = nodal_fields(setup, x)
     energies = setup.problem.element_energies(x)
-    dx = setup.space.bending_basis.dx
+    eps, dx = strain_field(setup, x)  # FvK's strain, or the Green strain in exact mode
     area = dx.sum(axis=1)
-    eps = (setup.problem.fields(x).eps * dx).sum(axis=-1) / area  # quadrature-weighted mean
+    eps = (eps * dx).sum(axis=-1) / area  # quadrature-weighted mean
     points = np.vstack([setup.mesh.p, np.zeros(setup.mesh.p.shape[1])])
     io.write_vtu(
         folder / f"{name}.vtu", points, setup.mesh.t,
@@ -87,7 +93,9 @@ def save_fields(setup: InnerLame, x: np.ndarray, folder: Path, name: str) -> Non
         cell_bending_density=energies["bending"] / area,
         cell_stretching_density=energies["stretching"] / area,
     )
-    io.write_npz(folder / f"{name}.npz", x=x, w0=setup.w0, points=setup.mesh.p,
+    # exact mode: w0 is the reference state u = w0 e_z, a vector like x
+    w0 = setup.reference_state() if is_exact(setup) else setup.w0
+    io.write_npz(folder / f"{name}.npz", x=x, w0=w0, points=setup.mesh.p,
                  triangles=setup.mesh.t)
 
 

@@ -80,8 +80,8 @@ class ExactSpace:
         self.h = float(np.mean(np.linalg.norm(p[:, f[0]] - p[:, f[1]], axis=0)))
         self.scale = np.ones(self.basis.N)
         for row, power in enumerate(_NODAL_POWER):
-            self.scale[self.basis.nodal_dofs[row]] = self.h**power
-        self.scale[self.basis.facet_dofs[0]] = self.h
+            self.scale[self.basis.nodal_dofs[row]] = self.h**-power
+        self.scale[self.basis.facet_dofs[0]] = 1.0 / self.h
 
     @property
     def n(self) -> int:

@@ -14,12 +14,24 @@ import numpy as np
 
 import model
 
+from ..engine.exact import ExactProblem
 from ..scenes import InnerLame
 from . import observables as obs
 
 
+def is_exact(setup: InnerLame) -> bool:
+    """Whether ``setup`` runs geometrically exact kinematics (:mod:`annulus.scenes.exact_sheet`)."""
+    return isinstance(setup.problem, ExactProblem)
+
+
 def nodal_fields(setup: InnerLame, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Displacement ``(2, n_nodes)`` and deflection ``(n_nodes,)`` at the mesh vertices."""
+    """Displacement ``(2, n_nodes)`` and deflection ``(n_nodes,)`` at the mesh vertices.
+
+    In exact mode the "deflection" is ``u_z``, the height of the deformed 3-D position.
+    """
+    if is_exact(setup):
+        nodal = setup.space.split(x)[:, setup.space.basis.nodal_dofs[0]]
+        return nodal[:2], nodal[2]
     u, w = setup.space.split(x)
     ub = setup.space.membrane_basis
     nodal_w = w[setup.space.bending_basis.nodal_dofs[0]]
@@ -94,20 +106,38 @@ def outer_fraction(setup: InnerLame) -> np.ndarray:
     return np.clip(1.0 - inside / area, 0.0, 1.0)
 
 
-def hoop_strain(setup: InnerLame, x: np.ndarray, ring: int) -> float:
-    """Area-weighted mean FvK hoop strain ``e_theta . eps . e_theta`` over element ring ``ring``.
+def reference_heights(setup: InnerLame) -> np.ndarray:
+    """The stress-free deflection ``w0`` at the mesh vertices."""
+    if is_exact(setup):
+        return setup.reference_heights()
+    return setup.w0[setup.space.bending_basis.nodal_dofs[0]]
 
-    This is the strain the FvK energy sees.  The 3-D length change of a material bond is
-    not: FvK drops the squares of the in-plane displacement gradients, which are of order
-    ``alpha^4`` and dominate the bond-length change of steep wrinkles.
+
+def strain_field(setup: InnerLame, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """In-plane strain ``(2, 2, nelems, nqp)`` the energy sees, with the quadrature weights.
+
+    FvK's strain, or in exact mode the Green strain ``(grad phi^T grad phi - G0) / 2``.
     """
-    eps = setup.problem.fields(x).eps
-    dx = setup.space.bending_basis.dx
+    if is_exact(setup):
+        return setup.problem.fields(x).strain, setup.space.basis.dx
+    return setup.problem.fields(x).eps, setup.space.bending_basis.dx
+
+
+def hoop_strain(setup: InnerLame, x: np.ndarray, ring: int | tuple[int, ...]) -> float:
+    """Area-weighted mean hoop strain ``e_theta . eps . e_theta`` over element ring(s) ``ring``.
+
+    This is the strain the energy sees (:func:`strain_field`).  In FvK the 3-D length
+    change of a material bond is not: FvK drops the squares of the in-plane displacement
+    gradients, which are of order ``alpha^4`` and dominate the bond-length change of steep
+    wrinkles.  In exact mode it is the Green strain, the bond-length strain ``lambda - 1``
+    of the hoop direction to second order, ``(lambda^2 - 1)/2``.
+    """
+    eps, dx = strain_field(setup, x)
     centroid = setup.mesh.p[:, setup.mesh.t].mean(axis=1)
     theta = np.arctan2(centroid[1], centroid[0])
     e = np.array([-np.sin(theta), np.cos(theta)])[:, :, None]
     hoop = np.einsum("ie,ije...,je->e...", e[:, :, 0], eps, e[:, :, 0])
-    chosen = element_rings(setup) == ring
+    chosen = np.isin(element_rings(setup), ring)
     return float(np.sum(hoop[chosen] * dx[chosen]) / np.sum(dx[chosen]))
 
 
@@ -126,12 +156,15 @@ def measure(setup: InnerLame, x: np.ndarray, delta: float) -> dict:
     -------
     dict
         ``m``, ``m_mid``, ``m_fourier``, ``alpha_in``/``alpha_out`` (mean) with ``_std``,
-        ``radial_strain``, ``strain_theta_outer`` (FvK hoop strain of the outermost element
-        ring), ``bond_strain_theta_outer`` (3-D bond-length change of the ring just inside
-        the rim, the paper's Abaqus measure), ``kappa_sq_outer`` (``int kappa^2 ds`` on the
-        outer rim) and ``kappa_n_sq_outer`` (the same for the rim with heights ``w - w0``,
-        less the projected circle's ``4 pi^2 / L_xy``: an estimate of ``int kappa_N^2 ds``
-        relative to the reference shape), ``energy`` (``bending``, ``stretching`` and their
+        ``radial_strain``, ``strain_theta_outer`` (hoop strain of the outermost element
+        ring: FvK's, or the Green strain in exact mode), ``bond_strain_theta_outer`` (3-D
+        bond-length change of the ring just inside the rim, the paper's Abaqus measure),
+        ``strain_theta_mid`` and ``bond_strain_theta_mid`` (the same at the mid circle
+        ``r = 1 + w/2``: the two element rings beside it, and its node ring),
+        ``kappa_sq_outer`` (``int kappa^2 ds`` on the outer rim) and ``kappa_n_sq_outer``
+        (the same for the rim with heights ``w - w0``, less the projected circle's
+        ``4 pi^2 / L_xy``: an estimate of ``int kappa_N^2 ds`` relative to the reference
+        shape), ``energy`` (``bending``, ``stretching`` and their
         ``_outer`` parts over ``r - 1 >= w/4``, :func:`outer_fraction`), ``ring_energy``
         (per element ring), ``height_mid`` and ``model``
         (predictions for the measured ``m``, or None where the model does not apply).
@@ -152,7 +185,7 @@ def measure(setup: InnerLame, x: np.ndarray, delta: float) -> dict:
     # Curvature relative to the reference shape: the rim with heights w - w0, since the
     # stress-free imperfection w0 carries no bending energy (kappa = grad grad (w - w0)).
     relative = points.copy()
-    relative[2] -= setup.w0[setup.space.bending_basis.nodal_dofs[0]]
+    relative[2] -= reference_heights(setup)
     # The rim's own in-plane (geodesic) curvature is not bending of the sheet: remove the
     # contribution 4 pi^2 / L_xy of a circle of the projected perimeter, leaving ~int kappa_N^2.
     kappa_sq_raw = obs.curvature_squared_integral(outer)
@@ -173,6 +206,10 @@ def measure(setup: InnerLame, x: np.ndarray, delta: float) -> dict:
         "strain_theta_outer": hoop_strain(setup, x, n_r - 1),
         "bond_strain_theta_outer": obs.material_length_strain(
             setup.full_ring(setup.mesh.p, n_r - 1), setup.full_ring(points, n_r - 1)
+        ),
+        "strain_theta_mid": hoop_strain(setup, x, (n_r // 2 - 1, n_r // 2)),
+        "bond_strain_theta_mid": obs.material_length_strain(
+            setup.full_ring(setup.mesh.p, n_r // 2), mid
         ),
         "kappa_sq_outer": kappa_sq_raw,
         "kappa_n_sq_outer": kappa_sq,

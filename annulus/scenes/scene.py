@@ -31,6 +31,12 @@ ONE_PERCENT_RESOLUTION = 24
 #: Bending elements whose DOFs the cyclic ties of a sector know (a scene may use any of
 #: :data:`annulus.engine.space.BENDING_ELEMENTS` on the full annulus).
 SECTOR_BENDING_ELEMENTS = ("morley", "dkt")
+#: Kinematics of the sheet: FvK (default) or geometrically exact (:mod:`annulus.engine.exact`,
+#: docs/exact.md), whose three displacement components are all Argyris.
+KINEMATICS = ("fvk", "exact")
+#: Imperfections exact mode takes as a smooth reference ``phi0 = X + w0 e_z``
+#: (:func:`annulus.scenes.exact_sheet.smooth_imperfection`).
+EXACT_IMPERFECTIONS = ("mode", "random", "none")
 
 
 def check_sheet(w: float, t: float, E: float, nu: float) -> None:
@@ -130,6 +136,12 @@ class Scene:
         following to ``delta_max``; the default 1 exceeds any ``delta_max`` (fully dynamic).
     output_every : int
         Full measurements and a ParaView frame every this many time steps (and at the end).
+    kinematics : str
+        ``"fvk"`` (default) or ``"exact"``: geometrically exact strains and curvatures on
+        three Argyris components (:mod:`annulus.scenes.exact_sheet`, docs/exact.md).  Exact
+        mode runs the static inner-Lamé problem with the ``inner-lame`` or ``clamped`` rim,
+        a ``mode M``, ``random`` or ``none`` imperfection, ``bending = "argyris"`` and
+        the default ``membrane_order``.
     """
 
     w: float = 1.0
@@ -166,6 +178,7 @@ class Scene:
     inplane_inertia: bool = False
     dynamic_until: float = 1.0
     output_every: int = 10
+    kinematics: str = "fvk"
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -234,8 +247,9 @@ class Scene:
             n = self.elements_per_wavelength
             object.__setattr__(self, "n_theta", n * mode)
             object.__setattr__(self, "n_r", max(2, round(n * self.w)))
+        self._check_kinematics()
         if self.sector is not None:
-            if self.bending not in SECTOR_BENDING_ELEMENTS:
+            if self.kinematics == "fvk" and self.bending not in SECTOR_BENDING_ELEMENTS:
                 raise ValueError(f"sector needs bending in {list(SECTOR_BENDING_ELEMENTS)} "
                                  f"(cyclic ties of its DOFs), got {self.bending!r}")
             if self.sector < 1:
@@ -256,6 +270,31 @@ class Scene:
                 f"n_theta = {self.n_theta} gives {self.n_theta / mode:.1f} elements per "
                 f"wavelength of mode {mode}; at least {MIN_ELEMENTS_PER_WAVELENGTH} are needed"
             )
+
+    def _check_kinematics(self) -> None:
+        if self.kinematics not in KINEMATICS:
+            raise ValueError(f"kinematics must be one of {list(KINEMATICS)}, got "
+                             f"{self.kinematics!r}")
+        if self.kinematics == "fvk":
+            return
+        kind = self.imperfection.split()[0] if self.imperfection.split() else ""
+        refused = [
+            (self.problem != "inner-lame", f"problem = {self.problem!r}: exact mode runs the "
+             "inner-lame problem only"),
+            (self.rim not in ("inner-lame", "clamped"), f"rim = {self.rim!r}: exact mode "
+             "implements the 'inner-lame' and 'clamped' rims"),
+            (self.protocol != "static", "protocol = 'dynamic': exact mode has no mass matrix; "
+             "use protocol = 'static'"),
+            (self.bending != "argyris", f"bending = {self.bending!r} is an FvK deflection "
+             "element; exact mode puts every component in Argyris (bending = 'argyris')"),
+            (self.membrane_order != 3, "membrane_order belongs to FvK's membrane space; exact "
+             "mode has none (leave it out)"),
+            (kind not in EXACT_IMPERFECTIONS, f"imperfection {self.imperfection!r}: exact mode "
+             "needs a smooth reference shape, 'mode M', 'random' or 'none'"),
+        ]
+        for failed, reason in refused:
+            if failed:
+                raise ValueError(f"kinematics = 'exact' does not support {reason}")
 
     def _check_dynamics(self) -> None:
         if self.protocol not in ("static", "dynamic"):
@@ -371,6 +410,8 @@ def load_scene(
               and "elements_per_wavelength" not in given)
     if chosen:
         typed["elements_per_wavelength"] = ONE_PERCENT_RESOLUTION
+    if typed.get("kinematics") == "exact" and "bending" not in given:
+        typed["bending"] = "argyris"  # exact mode has one element for all three components
     scene = Scene(**typed)
     if mesh_given and typed.get("elements_per_wavelength") is not None:
         clash = {k: typed[k] for k in mesh_given if typed[k] != getattr(scene, k)}

@@ -1,0 +1,143 @@
+"""Exact kinematics in ``annulus run`` (annulus.scenes.exact_sheet): scene key and refusals,
+cyclic sector ties of the Argyris DOFs, geometric measurements, and a short exact run."""
+
+import json
+
+import numpy as np
+import pytest
+
+from annulus.cli import main
+from annulus.observe import observables as obs
+from annulus.observe.measurements import deformed_points, hoop_strain
+from annulus.scenes import ExactInnerLame, discretize
+from annulus.scenes.exact_sheet import VALUE
+from annulus.scenes.scene import load_scene
+
+M = 6
+SMALL = {"kinematics": "exact", "imperfection": f"mode {M}", "n_r": 2, "n_theta": 48, "w": 0.5}
+
+
+def _symmetric(power: int):
+    """A displacement with ``v(R p) = R v(p)``, ``u_z(R p) = u_z(p)`` for rotations by 2 pi/M.
+
+    ``v = a z^power + b conj(z^(M-1))`` as a complex number ``v_x + i v_y``, and
+    ``u_z = c (Re z^M + |z|^2)``: ``z^k`` is equivariant when ``k = 1 mod M``,
+    ``conj(z^k)`` when ``k = -1 mod M``, ``Re z^M`` and ``|z|^2`` are invariant.  With
+    ``power = M + 1`` the field is cyclically symmetric; ``M + 2`` is not.
+    """
+    a, b, c = 1e-2, 2e-2, 1e-2
+
+    def field(p):
+        z = p[0] + 1j * p[1]
+        g = [a * z**power, a * power * z ** (power - 1), a * power * (power - 1) * z ** (power - 2)]
+        k = [b * z ** (M - 1), b * (M - 1) * z ** (M - 2), b * (M - 1) * (M - 2) * z ** (M - 3)]
+        # holomorphic f: f_x = f', f_y = i f', f_xx = f'', f_xy = i f'', f_yy = -f''
+        V = g[0] + np.conj(k[0])
+        Vx, Vy = g[1] + np.conj(k[1]), 1j * g[1] + np.conj(1j * k[1])
+        Vxx, Vxy, Vyy = g[2] + np.conj(k[2]), 1j * g[2] + np.conj(1j * k[2]), -g[2] - np.conj(k[2])
+        h = [c * z**M, c * M * z ** (M - 1), c * M * (M - 1) * z ** (M - 2)]
+        Z = h[0].real + c * (p[0] ** 2 + p[1] ** 2)
+        Zx, Zy = h[1].real + 2 * c * p[0], (1j * h[1]).real + 2 * c * p[1]
+        Zxx, Zxy, Zyy = h[2].real + 2 * c, (1j * h[2]).real, -h[2].real + 2 * c
+        value = np.array([V.real, V.imag, Z])
+        grad = np.array([[Vx.real, Vy.real], [Vx.imag, Vy.imag], [Zx, Zy]])
+        hess = np.array([[[Vxx.real, Vxy.real], [Vxy.real, Vyy.real]],
+                         [[Vxx.imag, Vxy.imag], [Vxy.imag, Vyy.imag]],
+                         [[Zxx, Zxy], [Zxy, Zyy]]])
+        return value, grad, hess
+
+    return field
+
+
+@pytest.fixture(scope="module")
+def sector():
+    return discretize(load_scene(None, {**SMALL, "sector": 1}))
+
+
+def test_kinematics_key_defaults_to_fvk_and_exact_takes_argyris():
+    assert load_scene().kinematics == "fvk"
+    scene = load_scene(None, {"kinematics": "exact"})
+    assert scene.bending == "argyris"
+    assert isinstance(discretize(load_scene(None, SMALL)), ExactInnerLame)
+
+
+@pytest.mark.parametrize(
+    "flags, needle",
+    [
+        (["--kinematics", "exakt"], "kinematics must be one of"),
+        (["--kinematics", "exact", "--bending", "dkt"], "bending = 'dkt'"),
+        (["--kinematics", "exact", "--bending", "morley"], "bending = 'morley'"),
+        (["--kinematics", "exact", "--rim", "slip"], "rim = 'slip'"),
+        (["--kinematics", "exact", "--protocol", "dynamic"], "protocol = 'dynamic'"),
+        (["--kinematics", "exact", "--imperfection", "eigen 12"], "imperfection 'eigen 12'"),
+        (["--kinematics", "exact", "--problem", "lame", "--tension-in", "1.9",
+          "--tension-out", "1"], "problem = 'lame'"),
+    ],
+)
+def test_unsupported_exact_combinations_are_refused_before_running(tmp_path, capsys, flags,
+                                                                   needle):
+    out = tmp_path / "run"
+    assert main(["run", *flags, "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_cyclic_ties_hold_a_symmetric_field_to_round_off(sector):
+    """Values, gradients, Hessians and edge normal derivatives of an equivariant field."""
+    def worst(field):
+        x = sector.space.interpolate(field)
+        return max(abs(x[s] - c @ x[m]) for s, m, c in sector.ties) / np.abs(x).max()
+
+    assert len(sector.ties) > 0
+    assert worst(_symmetric(M + 1)) < 1e-13
+    assert worst(_symmetric(M + 2)) > 1e-3  # the check can fail: a non-symmetric field
+
+
+def test_sector_energy_is_one_mth_of_the_full_annulus(sector):
+    full = discretize(load_scene(None, SMALL))
+    field = _symmetric(M + 1)
+    e_sector = sector.problem.energy(sector.space.interpolate(field))
+    e_full = full.problem.energy(full.space.interpolate(field))
+    assert e_full > 0
+    assert sector.copies * e_sector == pytest.approx(e_full, rel=1e-10)
+
+
+def test_green_hoop_strain_and_bond_strain_of_a_uniform_dilation():
+    """phi = lambda X of a flat reference: Green strain (lambda^2 - 1)/2, bond strain lambda - 1."""
+    sector = discretize(load_scene(None, {**SMALL, "sector": 1, "amplitude": 0.0}))
+    lam = 0.9
+    x = sector.space.interpolate(lambda p: (
+        np.vstack([(lam - 1) * p, 0 * p[0]]),
+        np.broadcast_to(np.array([[lam - 1, 0], [0, lam - 1], [0, 0]])[..., None],
+                        (3, 2, p.shape[1])),
+        np.zeros((3, 2, 2, p.shape[1]))))
+    assert hoop_strain(sector, x, (0, 1)) == pytest.approx((lam**2 - 1) / 2, abs=1e-12)
+    ring = (sector.full_ring(sector.mesh.p, 1), sector.full_ring(deformed_points(sector, x), 1))
+    assert obs.material_length_strain(*ring) == pytest.approx(lam - 1, abs=1e-12)
+
+
+def test_short_exact_sector_run(tmp_path):
+    """A coarse sector, a few steps: the rim stays on the cylinder to round-off, m = M."""
+    scene = {"w": 1.0, "t": 6.67e-4, "imperfection": "mode 25", "sector": 1,
+             "elements_per_wavelength": 6, "delta_max": 0.01}
+    argv = ["run", "--quiet"] + [a for k, v in scene.items()
+                                 for a in (f"--{k.replace('_', '-')}", str(v))]
+    assert main([*argv, "--kinematics", "exact", "--out", str(tmp_path / "exact")]) == 0
+    record = json.loads((tmp_path / "exact" / "result.json").read_text())
+    assert record["status"] == "complete" and record["params"]["kinematics"] == "exact"
+    last = record["steps"][-1]
+    assert last["delta"] == pytest.approx(0.01) and last["m"] == 25
+    setup = discretize(load_scene(None, record["params"]))
+    x = np.load(tmp_path / "exact" / "final.npz")["x"]
+    nodes = setup.rim_nodes
+    u = setup.space.split(x)[:, setup.space.basis.nodal_dofs[VALUE, nodes]]
+    theta = np.arctan2(setup.mesh.p[1, nodes], setup.mesh.p[0, nodes])
+    assert np.abs(u[0] + 0.01 * np.cos(theta)).max() < 1e-15
+    assert np.abs(u[1] + 0.01 * np.sin(theta)).max() < 1e-15
+    grad = setup.space.split(x)[:2][:, setup.space.basis.nodal_dofs[1:3][:, nodes]]
+    grad = grad * setup.space.scale[setup.space.basis.nodal_dofs[1, 0]]  # stored -> d/dx
+    along = -np.sin(theta) * grad[:, 0] + np.cos(theta) * grad[:, 1]
+    assert np.abs(along[0] - 0.01 * np.sin(theta)).max() < 1e-14
+    assert np.abs(along[1] + 0.01 * np.cos(theta)).max() < 1e-14
+    assert last["energy"]["bending"] > 0 and last["alpha_in"] > 0
