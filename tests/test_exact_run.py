@@ -12,6 +12,7 @@ from annulus.observe.measurements import deformed_points, hoop_strain
 from annulus.scenes import ExactInnerLame, discretize
 from annulus.scenes.exact_sheet import VALUE
 from annulus.scenes.scene import load_scene
+from validation import exact_side_by_side
 
 M = 6
 SMALL = {"kinematics": "exact", "imperfection": f"mode {M}", "n_r": 2, "n_theta": 48, "w": 0.5}
@@ -141,3 +142,10 @@ def test_short_exact_sector_run(tmp_path):
     assert np.abs(along[0] - 0.01 * np.sin(theta)).max() < 1e-14
     assert np.abs(along[1] + 0.01 * np.cos(theta)).max() < 1e-14
     assert last["energy"]["bending"] > 0 and last["alpha_in"] > 0
+    # the same scene in FvK, and the side-by-side table and plot of docs/exact.md
+    assert main([*argv, "--out", str(tmp_path / "fvk")]) == 0
+    fvk = exact_side_by_side.load(tmp_path / "fvk")
+    text = exact_side_by_side.table(fvk, record, deltas=(0.005, 0.01))
+    assert text.count("\n| 0.0") == 2 and "nan" not in text.split("Fig. 5")[0]
+    exact_side_by_side.plot(fvk, record, tmp_path / "side.png")
+    assert (tmp_path / "side.png").stat().st_size > 0
