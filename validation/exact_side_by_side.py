@@ -118,6 +118,25 @@ def table(fvk: dict, exact: dict, deltas: tuple[float, ...] = TABLE_DELTAS) -> s
     return "\n".join(rows)
 
 
+def rim_flank_slope(folder: str | Path) -> float:
+    """Median slope angle (rad) of the inner rim's segments in a run's final state.
+
+    ``arctan |dz| / |d(x, y)|`` of each segment between adjacent rim vertices: the slope of
+    the straight flanks, which the zero-crossing-to-crest measure ``alpha_in`` of
+    :func:`annulus.observe.observables.slope_angles` underestimates where the crest is
+    rounded.
+    """
+    from annulus.observe.measurements import deformed_points
+    from annulus.scenes import discretize
+    from annulus.scenes.scene import load_scene
+
+    setup = discretize(load_scene(None, load(folder)["params"]))
+    with np.load(Path(folder) / "final.npz") as data:
+        ring = setup.full_ring(deformed_points(setup, data["x"]), 0)
+    step = np.roll(ring, -1, axis=1) - ring
+    return float(np.median(np.arctan2(np.abs(step[2]), np.hypot(step[0], step[1]))))
+
+
 def plot(fvk: dict, exact: dict, path: str | Path) -> None:
     """Four panels against Delta: alpha_in, alpha_out, outer energy, mid-circle hoop strain."""
     import matplotlib
@@ -165,6 +184,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     fvk, exact = load(args.fvk), load(args.exact)
     print(table(fvk, exact))
+    print(f"Rim flank slope at the last step: FvK {math.degrees(rim_flank_slope(args.fvk)):.2f}°, "
+          f"exact {math.degrees(rim_flank_slope(args.exact)):.2f}°")
     if args.plot:
         plot(fvk, exact, args.plot)
     return 0
