@@ -149,3 +149,23 @@ def test_short_exact_sector_run(tmp_path):
     assert text.count("\n| 0.0") == 2 and "nan" not in text.split("Fig. 5")[0]
     exact_side_by_side.plot(fvk, record, tmp_path / "side.png")
     assert (tmp_path / "side.png").stat().st_size > 0
+
+
+def test_clamped_rim_holds_the_deflection_at_the_reference():
+    """rim = 'clamped': u_z, grad u_z at the rim vertices and du_z/dn at the rim edges stay
+    w0's, the in-plane rim is drawn in, and the rest of the sheet moves."""
+    scene = load_scene(None, {"kinematics": "exact", "w": 1.0, "t": 6.67e-4,
+                              "imperfection": "mode 25", "sector": 1,
+                              "elements_per_wavelength": 6, "rim": "clamped",
+                              "delta_max": 0.002})
+    setup = discretize(scene)
+    x = setup.follow()[-1].x
+    reference = setup.reference_state()
+    basis = setup.space.basis
+    rim = setup.space.dofs("z", np.concatenate([basis.nodal_dofs[:3, setup.rim_nodes].ravel(),
+                                                basis.facet_dofs[0, setup.rim_facets]]))
+    assert np.abs(x[rim] - reference[rim]).max() < 1e-15
+    assert np.abs(x - reference).max() > 1e-3
+    theta = np.arctan2(*setup.mesh.p[::-1, setup.rim_nodes])
+    u_x = setup.space.split(x)[0, basis.nodal_dofs[VALUE, setup.rim_nodes]]
+    assert np.abs(u_x + 0.002 * np.cos(theta)).max() < 1e-15
