@@ -66,3 +66,20 @@ def test_energy_orders_with_the_admissible_sets():
 def test_bad_rims_are_refused(overrides, message):
     with pytest.raises(ValueError, match=message):
         load_scene(None, {**{k: v for k, v in SMALL.items() if k != "mode_band"}, **overrides})
+
+
+@pytest.mark.parametrize(("shape", "low", "high"), [
+    # Twelve equal wrinkles: any window of one wavelength holds exactly 1/12 of the energy
+    # (the mesh of 96 columns is invariant under rotations by 2 pi / 12).
+    (lambda r, theta: (r - 1.0) ** 2 * np.cos(12 * theta), 1 / 12 - 1e-9, 1 / 12 + 1e-9),
+    # One fold of angular width ~0.1 rad, narrower than the window 2 pi / 12 = 0.52 rad.
+    (lambda r, theta: (r - 1.0) ** 2 * np.exp(-(np.angle(np.exp(1j * theta)) / 0.1) ** 2),
+     0.95, 1.0),
+])
+def test_localization_tells_equal_wrinkles_from_a_fold(shape, low, high):
+    from validation.rim_variants import localization
+
+    setup = InnerLame(Scene(w=0.5, t=5e-3, n_r=3, n_theta=96, imperfection="none"))
+    w = setup.space.project_w(lambda p: shape(np.hypot(p[0], p[1]), np.arctan2(p[1], p[0])))
+    x = setup.space.join(np.zeros(setup.space.n_u), w)
+    assert low <= localization(setup, x, 12) <= high

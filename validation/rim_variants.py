@@ -22,7 +22,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -81,55 +83,107 @@ def localization(setup, x: np.ndarray, m: int) -> float:
     return float(max(shares) / bending.sum())
 
 
-def slip_study(thicknesses: tuple[float, ...], delta: float, mesh: tuple[int, int],
-               mode: int = 12) -> dict:
-    """Sliding rims on full annuli (w = 1, a mode-``mode`` imperfection of 0.5 t)."""
-    out = {}
-    for t in thicknesses:
-        scene = Scene(w=1.0, t=t, rim="slip", imperfection=f"mode {mode}", amplitude=0.5,
-                      delta_max=delta, n_r=mesh[0], n_theta=mesh[1])
-        setup, rows, tic = InnerLame(scene), [], time.perf_counter()
+def slip_run(t: float, delta: float, mesh: tuple[int, int], mode: int = 12,
+             states: Path | None = None,
+             progress: Callable[[dict], None] = lambda run: None) -> dict:
+    """A sliding rim on the full annulus (w = 1, a mode-``mode`` imperfection of 0.5 t).
 
-        def record(step, setup=setup, rows=rows):
-            measured = measure(setup, step.x, step.load)
-            rows.append({"delta": step.load, "m": measured["m"], "snap": step.snap,
-                         "localization": localization(setup, step.x, mode),
-                         "bending": measured["energy"]["bending"],
-                         "stretching": measured["energy"]["stretching"]})
+    Per step: the wavenumbers of the outer and the middle ring (sign changes) and of the
+    outer rim's Fourier spectrum, the localization (:func:`localization` in a window of
+    width 2 pi / ``mode``), the energies, and at a snap the old branch's energy
+    ``energy_before``.  ``states``: a folder for each step's state (``.npy``);
+    ``progress`` is called with the run so far after each step.
+    """
+    scene = Scene(w=1.0, t=t, rim="slip", imperfection=f"mode {mode}", amplitude=0.5,
+                  delta_max=delta, n_r=mesh[0], n_theta=mesh[1])
+    setup, rows, tic = InnerLame(scene), [], time.perf_counter()
 
-        try:
-            setup.follow(on_step=record)
-            reason = ""
-        except PathFailure as failure:  # the steps reached so far are the result
-            reason = str(failure)
-        out[f"{t:g}"] = {"steps": rows, "failure": reason, "wall_s": time.perf_counter() - tic}
-    return out
+    def run(reason: str) -> dict:
+        return {"t": t, "mesh": list(mesh), "steps": rows, "failure": reason,
+                "wall_s": time.perf_counter() - tic}
+
+    def record(step):
+        measured = measure(setup, step.x, step.load)
+        rows.append({"delta": step.load, "m": measured["m"], "m_mid": measured["m_mid"],
+                     "m_fourier": measured["m_fourier"], "snap": step.snap,
+                     "localization": localization(setup, step.x, mode),
+                     "bending": measured["energy"]["bending"],
+                     "stretching": measured["energy"]["stretching"],
+                     "energy": step.solve.energy, "energy_before": step.energy_before,
+                     "iterations": step.solve.iterations, "cutbacks": step.cutbacks})
+        if states is not None:
+            np.save(states / f"slip_t{t:g}_{mesh[0]}x{mesh[1]}_{len(rows):03d}.npy", step.x)
+        print(f"slip t={t:g} {mesh[0]}x{mesh[1]} delta={step.load:.5g} m={measured['m']} "
+              f"m_mid={measured['m_mid']} loc={rows[-1]['localization']:.3f} "
+              f"snap={step.snap} it={step.solve.iterations} "
+              f"{time.perf_counter() - tic:.0f}s", file=sys.stderr, flush=True)
+        progress(run("running"))
+
+    try:
+        setup.follow(on_step=record)
+        reason = ""
+    except PathFailure as failure:  # the steps reached so far are the result
+        reason = str(failure)
+    return run(reason)
 
 
-def lame_study(thicknesses: tuple[float, ...], tau_max: float, modes: tuple[int, ...],
-               n_r: int, per_wavelength: int) -> dict:
-    """Wrinkled-zone extent against tau (w = 1, T_out = 1 N/m, one-wavelength sectors)."""
-    out = {}
-    for t in thicknesses:
-        runs = {}
-        for m in modes:
-            scene = Scene(w=1.0, t=t, problem="lame", tension_in=tau_max, tension_out=1.0,
-                          imperfection=f"mode {m}", amplitude=0.1, sector=1, n_r=n_r,
-                          n_theta=per_wavelength * m, first_step=0.05, max_step=0.05)
-            setup, rows, tic = Lame(scene), [], time.perf_counter()
-            try:
-                steps = setup.follow(on_step=lambda step, s=setup, rows=rows: rows.append(
-                    {"tau": step.load, "extent": wrinkled_extent(s, step.x)}))
-                energy, reason = setup.copies * steps[-1].solve.energy, ""
-            except PathFailure as failure:
-                energy, reason = float("nan"), str(failure)
-            runs[m] = {"steps": rows, "energy": energy, "failure": reason,
-                       "wall_s": time.perf_counter() - tic}
-        complete = [m for m in runs if not runs[m]["failure"]]
-        best = min(complete, key=lambda m: runs[m]["energy"]) if complete else None
-        out[f"{t:g}"] = {"m": best, "bendability": 1.0 / Scene(t=t).material.B,
-                         "runs": runs, "steps": runs[best]["steps"] if best else []}
-    return out
+def slip_study(runs: tuple[tuple[float, tuple[int, int]], ...], delta: float,
+               save: Callable[[dict], None] = lambda data: None,
+               states: Path | None = None) -> dict:
+    """:func:`slip_run` for each ``(t, (n_r, n_theta))``; ``save`` gets the data after each step."""
+    data = {"delta": delta, "runs": {}}
+    for t, mesh in runs:
+        label = f"t = {t:g}, {mesh[0]} x {mesh[1]}"
+
+        def progress(run, label=label):
+            data["runs"][label] = run
+            save(data)
+
+        progress(slip_run(t, delta, mesh, states=states, progress=progress))
+    return data
+
+
+def lame_run(t: float, m: int, n_r: int, per_wavelength: int, tau_max: float = 1.9,
+             step: float = 0.05) -> dict:
+    """One path in tau (w = 1, T_out = 1 N/m, a one-wavelength sector of the imposed ``m``).
+
+    Returns the steps (``tau``, the wrinkled extent ``L``, the energy of the whole annulus
+    including the rim loads' potential, J) and the failure reason ("" when complete).
+    """
+    scene = Scene(w=1.0, t=t, problem="lame", tension_in=tau_max, tension_out=1.0,
+                  imperfection=f"mode {m}", amplitude=0.1, sector=1, n_r=n_r,
+                  n_theta=per_wavelength * m, first_step=step, max_step=step)
+    setup, rows, tic = Lame(scene), [], time.perf_counter()
+
+    def record(step):
+        rows.append({"tau": step.load, "extent": wrinkled_extent(setup, step.x),
+                     "energy": setup.copies * step.solve.energy, "snap": step.snap})
+        print(f"lame t={t:g} m={m} {n_r}x{per_wavelength} tau={step.load:.3f} "
+              f"L={rows[-1]['extent']:.4f} {time.perf_counter() - tic:.0f}s",
+              file=sys.stderr, flush=True)
+
+    try:
+        setup.follow(on_step=record)
+        reason = ""
+    except PathFailure as failure:  # the steps reached so far are the result
+        reason = str(failure)
+    return {"t": t, "m": m, "n_r": n_r, "per_wavelength": per_wavelength,
+            "bendability": 1.0 / scene.material.B, "steps": rows, "failure": reason,
+            "wall_s": time.perf_counter() - tic}
+
+
+def lame_study(runs: tuple[tuple[float, int, int, int], ...], tau_max: float,
+               save: Callable[[dict], None] = lambda data: None) -> dict:
+    """The wrinkled-zone extent against tau for each ``(t, m, n_r, per_wavelength)`` of ``runs``.
+
+    ``save`` is called with the data so far after each run (nothing computed is lost).
+    """
+    data = {"tau_max": tau_max, "runs": {}}
+    for t, m, n_r, per_wavelength in runs:
+        label = f"t = {t:g}, m = {m}, {n_r} rows x {per_wavelength}/wavelength"
+        data["runs"][label] = lame_run(t, m, n_r, per_wavelength, tau_max)
+        save(data)
+    return data
 
 
 def _plot_clamped(data: dict, out: Path, plt) -> None:
@@ -147,46 +201,63 @@ def _plot_clamped(data: dict, out: Path, plt) -> None:
 
 
 def _plot_slip(data: dict, out: Path, plt) -> None:
-    fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
-    for t, run in data["runs"].items():
-        d = [r["delta"] for r in run["steps"]]
-        axes[0].plot(d, [r["m"] for r in run["steps"]], ".-", label=f"t = {t}")
-        axes[1].plot(d, [r["localization"] for r in run["steps"]], ".-", label=f"t = {t}")
-    axes[0].set(xlabel=r"$\Delta$", ylabel="wavenumber m (sign changes)")
-    axes[1].set(xlabel=r"$\Delta$", ylabel="bending share of the most loaded 1/12")
-    axes[1].legend(fontsize=8)
-    fig.suptitle("sliding rim")
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.4))
+    for k, (label, run) in enumerate(data["runs"].items()):
+        d = np.array([r["delta"] for r in run["steps"]])
+        snap = np.array([r["snap"] for r in run["steps"]], bool)
+        for ax, key in zip(axes, ("m", "localization"), strict=True):
+            y = np.array([r[key] for r in run["steps"]], float)
+            ax.plot(d, y, ".-", color=f"C{k}", lw=0.8, label=label)
+            ax.plot(d[snap], y[snap], "x", color=f"C{k}", ms=6)
+    axes[0].set(xlabel=r"$\Delta$", ylabel="wavenumber m (outer rim sign changes)",
+                xscale="log")
+    axes[1].axhline(1 / 12, color="0.6", lw=0.8)
+    axes[1].set(xlabel=r"$\Delta$", ylabel="bending share of the most loaded 1/12",
+                xscale="log", ylim=(0, 1))
+    axes[1].legend(fontsize=7, title="x: snap", title_fontsize=7)
+    fig.suptitle("sliding rim, mode-12 imperfection of 0.5 t, w = 1")
     fig.tight_layout()
     fig.savefig(out / "scenes_slip.png", dpi=150)
 
 
 def _plot_lame(data: dict, out: Path, plt) -> None:
-    fig, ax = plt.subplots(figsize=(5, 3.5))
+    fig, ax = plt.subplots(figsize=(6, 4.2))
     tau = np.linspace(model.lame.threshold(1.0), data["tau_max"], 100)
     ax.plot(tau, model.lame.extent_lame(tau, 1.0), "k--", label="Lamé (near threshold)")
     ax.plot(tau, model.lame.extent_tension_field(tau, 1.0), "k-", label="tension field")
-    for t, run in data["runs"].items():
-        ax.plot([r["tau"] for r in run["steps"]], [r["extent"] for r in run["steps"]], "o",
-                ms=3, label=f"t = {t} (m = {run['m']})")
+    thicknesses = sorted({run["t"] for run in data["runs"].values()}, reverse=True)
+    meshes = sorted({(run["n_r"], run["per_wavelength"]) for run in data["runs"].values()})
+    markers = "os^dv"
+    for label, run in data["runs"].items():
+        steps = [r for r in run["steps"] if r["tau"] >= 1.4]
+        color = f"C{thicknesses.index(run['t'])}"
+        marker = markers[meshes.index((run["n_r"], run["per_wavelength"])) % len(markers)]
+        ax.plot([r["tau"] for r in steps], [r["extent"] for r in steps], marker + "-",
+                color=color, ms=3, lw=0.7, mfc="none" if marker != "o" else color,
+                label=label)
     ax.set(xlabel=r"$\tau = T_{in}/T_{out}$", ylabel="wrinkled-zone outer radius L",
-           title="Lamé problem, w = 1")
-    ax.legend(fontsize=8)
+           title="Lamé problem, w = 1: colour = thickness, marker = mesh")
+    ax.legend(fontsize=6)
     fig.tight_layout()
     fig.savefig(out / "scenes_lame.png", dpi=150)
 
 
+#: Slip: both thicknesses on the 8 x 192 mesh (16 elements per wavelength of mode 12), and
+#: the thicker one again on 12 x 288 to check that the fold is resolved.
+SLIP_RUNS = ((2.67e-3, (8, 192)), (1.33e-3, (8, 192)), (2.67e-3, (12, 288)))
+#: Lamé: t over a decade, m scaled as Davidovitch et al.'s t**(-3/4) from m = 16 at t = 1e-3,
+#: each at two meshes (rows, elements per wavelength); then two more wavenumbers at t = 1e-3.
+LAME_RUNS = ((1e-3, 16, 8, 8), (1e-3, 16, 24, 16), (3.16e-4, 38, 8, 8), (3.16e-4, 38, 24, 16),
+             (1e-4, 90, 8, 8), (1e-4, 90, 24, 16), (1e-3, 10, 8, 8), (1e-3, 26, 8, 8))
 STUDIES = {
-    "clamped": lambda quick: {
+    "clamped": lambda quick, save: {
         "delta": 0.05 if quick else 0.1,
         "meshes": {f"{n}/wavelength, grading 0.6": clamped_study(0.05 if quick else 0.1, n, 0.6)
                    for n in ((8,) if quick else (12, 24))}},
-    "slip": lambda quick: {"runs": slip_study((2.67e-3,) if quick else (2.67e-3, 1.33e-3),
-                                              0.03 if quick else 0.1,
-                                              (4, 96) if quick else (8, 192))},
-    "lame": lambda quick: {"tau_max": 1.9,
-                           "runs": lame_study((1e-3,) if quick else (2e-3, 1e-3, 5e-4), 1.9,
-                                              (16,) if quick else (12, 16, 20, 24, 32),
-                                              8 if quick else 16, 8 if quick else 12)},
+    "slip": lambda quick, save: slip_study(((2.67e-3, (4, 96)),) if quick else SLIP_RUNS,
+                                           0.03 if quick else 0.1, save),
+    "lame": lambda quick, save: lame_study(((1e-3, 16, 8, 8),) if quick else LAME_RUNS, 1.9,
+                                           save),
 }
 PLOTS = {"clamped": _plot_clamped, "slip": _plot_slip, "lame": _plot_lame}
 
@@ -205,8 +276,13 @@ def main(argv=None) -> None:
     import matplotlib.pyplot as plt
 
     for name in args.only:
-        data = STUDIES[name](args.quick)
-        (out / f"scenes_{name}.json").write_text(json.dumps(data, indent=1, default=float))
+        path = out / f"scenes_{name}.json"
+
+        def save(data, path=path):
+            path.write_text(json.dumps(data, indent=1, default=float))
+
+        data = STUDIES[name](args.quick, save)
+        save(data)
         PLOTS[name](data, out, plt)
 
 
