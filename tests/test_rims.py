@@ -83,3 +83,13 @@ def test_localization_tells_equal_wrinkles_from_a_fold(shape, low, high):
     w = setup.space.project_w(lambda p: shape(np.hypot(p[0], p[1]), np.arctan2(p[1], p[0])))
     x = setup.space.join(np.zeros(setup.space.n_u), w)
     assert low <= localization(setup, x, 12) <= high
+
+
+def test_creases_count_equal_wrinkles_and_ignore_small_bumps():
+    from validation.rim_variants import creases
+
+    theta = np.linspace(0.0, 2 * np.pi, 192, endpoint=False)
+    assert creases(1.0 + np.cos(12 * theta)) == (12, pytest.approx(2.0))
+    # One strong crease and eleven at a fifth of its height: only the strong one counts.
+    profile = (1.0 + np.cos(12 * theta)) * np.where(np.abs(theta - np.pi) < 0.2, 1.0, 0.2)
+    assert creases(profile)[0] == 1

@@ -2,20 +2,22 @@
 
 ``python -m validation.rim_variants [--quick] [--only NAME ...] [--out DIR]`` runs three
 studies (``clamped``, ``slip``, ``lame``) and writes each one's data to
-``DIR/scenes_NAME.json`` as soon as it is done, and its plot ``DIR/scenes_NAME.png``:
+``DIR/scenes_NAME.json`` (after every run, and for ``slip`` after every step, so that nothing
+computed is lost) and its plot ``DIR/scenes_NAME.png``; progress goes to stderr:
 
 1. **clamped vs inner Lamé**: the paper's representative sample (w = 1, t = 6.67e-4,
    m = 25, one-wavelength sector) at the same Delta with both rims; the ring-averaged
    hoop strain against r - 1, the width of the compressed boundary layer next to the
    rim (where the mean hoop strain is below half its rim value) and the energies;
 2. **slip**: full annuli with a mode-12 imperfection and a sliding rim for two
-   thicknesses; the wavenumber and the localization (the share of the bending energy in
-   the most loaded 1/12 of the circumference: 1/12 for twelve equal wrinkles, 1 for a
-   single fold) against Delta;
+   thicknesses (``SLIP_RUNS``); per step the wavenumber, the creases of the angular
+   bending profile, the localization (the share of the bending energy in the most loaded
+   1/12 of the circumference: 1/12 for twelve equal wrinkles, 1 for a single fold) and
+   the energies, with the snaps and the old branch's energy;
 3. **Lamé tension**: the wrinkled-zone extent L (``annulus.observe.wrinkled_zone``)
-   against tau for several thicknesses, with the Lamé and the tension-field predictions
-   (``model.lame``); the imposed wavenumber is the lowest-energy one at the largest tau
-   among a few candidates.
+   against tau for thicknesses over a decade, each at two meshes, and the energies of
+   other imposed wavenumbers (``LAME_RUNS``), with the Lamé and the tension-field
+   predictions (``model.lame``).
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 import model
-from annulus.observe.measurements import measure
+from annulus.observe.measurements import measure, nodal_fields
 from annulus.observe.wrinkled_zone import ring_hoop_means, wrinkled_extent
 from annulus.scenes import InnerLame, Scene
 from annulus.scenes.lame import Lame
@@ -83,6 +85,26 @@ def localization(setup, x: np.ndarray, m: int) -> float:
     return float(max(shares) / bending.sum())
 
 
+def angular_bending(setup, x: np.ndarray) -> np.ndarray:
+    """Bending energy of each of the mesh's ``n_theta`` columns of elements (by centroid angle)."""
+    bending = setup.problem.element_energies(x)["bending"]
+    centroid = setup.mesh.p[:, setup.mesh.t].mean(axis=1)
+    n = setup.scene.n_theta
+    theta = np.arctan2(centroid[1], centroid[0]) % (2 * np.pi)
+    return np.bincount(np.minimum((theta * n / (2 * np.pi)).astype(int), n - 1), bending, n)
+
+
+def creases(profile: np.ndarray) -> tuple[int, float]:
+    """Creases of a periodic angular profile and its peak-to-mean ratio.
+
+    A crease is a local maximum above a quarter of the largest one: the count follows
+    the wrinkles while they are equal and drops as they collapse onto a few.
+    """
+    peaks = ((profile > np.roll(profile, 1)) & (profile >= np.roll(profile, -1))
+             & (profile > 0.25 * profile.max()))
+    return int(peaks.sum()), float(profile.max() / profile.mean())
+
+
 def slip_run(t: float, delta: float, mesh: tuple[int, int], mode: int = 12,
              states: Path | None = None,
              progress: Callable[[dict], None] = lambda run: None) -> dict:
@@ -90,7 +112,8 @@ def slip_run(t: float, delta: float, mesh: tuple[int, int], mode: int = 12,
 
     Per step: the wavenumbers of the outer and the middle ring (sign changes) and of the
     outer rim's Fourier spectrum, the localization (:func:`localization` in a window of
-    width 2 pi / ``mode``), the energies, and at a snap the old branch's energy
+    width 2 pi / ``mode``), the creases of the angular bending profile (:func:`creases`),
+    the energies, and at a snap the old branch's energy
     ``energy_before``.  ``states``: a folder for each step's state (``.npy``);
     ``progress`` is called with the run so far after each step.
     """
@@ -107,6 +130,8 @@ def slip_run(t: float, delta: float, mesh: tuple[int, int], mode: int = 12,
         rows.append({"delta": step.load, "m": measured["m"], "m_mid": measured["m_mid"],
                      "m_fourier": measured["m_fourier"], "snap": step.snap,
                      "localization": localization(setup, step.x, mode),
+                     **dict(zip(("creases", "peak_to_mean"),
+                                creases(angular_bending(setup, step.x)), strict=True)),
                      "bending": measured["energy"]["bending"],
                      "stretching": measured["energy"]["stretching"],
                      "energy": step.solve.energy, "energy_before": step.energy_before,
@@ -120,7 +145,10 @@ def slip_run(t: float, delta: float, mesh: tuple[int, int], mode: int = 12,
         progress(run("running"))
 
     try:
-        setup.follow(on_step=record)
+        # At the end of a branch the solve descends through negative curvature but needs more
+        # than its 30 iterations; with the default min_step the path spends about seven
+        # cut-backs of 30 iterations each before the snap descent (Delta = 0.0185 at 8 x 192).
+        setup.follow(on_step=record, min_step=1e-4)
         reason = ""
     except PathFailure as failure:  # the steps reached so far are the result
         reason = str(failure)
@@ -148,7 +176,8 @@ def lame_run(t: float, m: int, n_r: int, per_wavelength: int, tau_max: float = 1
     """One path in tau (w = 1, T_out = 1 N/m, a one-wavelength sector of the imposed ``m``).
 
     Returns the steps (``tau``, the wrinkled extent ``L``, the energy of the whole annulus
-    including the rim loads' potential, J) and the failure reason ("" when complete).
+    including the rim loads' potential and its bending and stretching parts, J) and the
+    failure reason ("" when complete).
     """
     scene = Scene(w=1.0, t=t, problem="lame", tension_in=tau_max, tension_out=1.0,
                   imperfection=f"mode {m}", amplitude=0.1, sector=1, n_r=n_r,
@@ -156,8 +185,11 @@ def lame_run(t: float, m: int, n_r: int, per_wavelength: int, tau_max: float = 1
     setup, rows, tic = Lame(scene), [], time.perf_counter()
 
     def record(step):
+        energies = setup.problem.element_energies(step.x)
         rows.append({"tau": step.load, "extent": wrinkled_extent(setup, step.x),
-                     "energy": setup.copies * step.solve.energy, "snap": step.snap})
+                     "energy": setup.copies * step.solve.energy, "snap": step.snap,
+                     "bending": setup.copies * float(energies["bending"].sum()),
+                     "stretching": setup.copies * float(energies["stretching"].sum())})
         print(f"lame t={t:g} m={m} {n_r}x{per_wavelength} tau={step.load:.3f} "
               f"L={rows[-1]['extent']:.4f} {time.perf_counter() - tic:.0f}s",
               file=sys.stderr, flush=True)
@@ -201,23 +233,70 @@ def _plot_clamped(data: dict, out: Path, plt) -> None:
 
 
 def _plot_slip(data: dict, out: Path, plt) -> None:
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.4))
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
     for k, (label, run) in enumerate(data["runs"].items()):
-        d = np.array([r["delta"] for r in run["steps"]])
-        snap = np.array([r["snap"] for r in run["steps"]], bool)
-        for ax, key in zip(axes, ("m", "localization"), strict=True):
-            y = np.array([r[key] for r in run["steps"]], float)
-            ax.plot(d, y, ".-", color=f"C{k}", lw=0.8, label=label)
-            ax.plot(d[snap], y[snap], "x", color=f"C{k}", ms=6)
-    axes[0].set(xlabel=r"$\Delta$", ylabel="wavenumber m (outer rim sign changes)",
-                xscale="log")
+        steps, color = run["steps"], f"C{k}"
+        d = np.array([r["delta"] for r in steps])
+        snap = np.array([r["snap"] for r in steps], bool)
+        axes[0].plot(d, [r["creases"] for r in steps], ".-", color=color, lw=0.8,
+                     label=f"{label}: creases")
+        axes[0].plot(d, [r["m"] for r in steps], "--", color=color, lw=0.8,
+                     label=f"{label}: m (outer rim)")
+        loc = np.array([r["localization"] for r in steps])
+        axes[1].plot(d, loc, ".-", color=color, lw=0.8, label=label)
+        axes[1].plot(d[snap], loc[snap], "x", color=color, ms=6)
+        energy = np.array([r["energy"] for r in steps])
+        axes[2].plot(d, energy, ".-", color=color, lw=0.8, label=label)
+        before = np.array([r["energy_before"] for r in steps])
+        axes[2].plot(d[snap], before[snap], "o", mfc="none", color=color, ms=5)
+    axes[0].set(xlabel=r"$\Delta$", ylabel="count", xscale="log")
+    axes[0].legend(fontsize=6)
     axes[1].axhline(1 / 12, color="0.6", lw=0.8)
-    axes[1].set(xlabel=r"$\Delta$", ylabel="bending share of the most loaded 1/12",
-                xscale="log", ylim=(0, 1))
-    axes[1].legend(fontsize=7, title="x: snap", title_fontsize=7)
+    axes[1].set_title("x: snap", fontsize=8)
+    axes[2].set_title("o: the old branch at a snap", fontsize=8)
+    axes[1].set(xlabel=r"$\Delta$", ylabel="bending share, most loaded 1/12",
+                xscale="log", ylim=(0, 0.5))
+    axes[2].set(xlabel=r"$\Delta$", ylabel="energy (J)",
+                xscale="log", yscale="log")
+    axes[2].legend(fontsize=7)
     fig.suptitle("sliding rim, mode-12 imperfection of 0.5 t, w = 1")
     fig.tight_layout()
     fig.savefig(out / "scenes_slip.png", dpi=150)
+
+
+def plot_slip_shapes(data: dict, states: Path, out: Path, plt) -> None:
+    """Deflection and bending-energy density of the first slip run at four steps.
+
+    The steps: the first, the last before and the first after the snap with the largest
+    rise of the localization, and the last (states as saved by :func:`slip_run`).
+    """
+    run = next(iter(data["runs"].values()))
+    steps, (n_r, n_theta) = run["steps"], run["mesh"]
+    setup = InnerLame(Scene(w=1.0, t=run["t"], rim="slip", imperfection="mode 12",
+                            amplitude=0.5, n_r=n_r, n_theta=n_theta, delta_max=0.04))
+    jumps = [steps[i]["localization"] - steps[i - 1]["localization"]
+             if steps[i]["snap"] and i else -1.0 for i in range(len(steps))]
+    snap = int(np.argmax(jumps))
+    chosen = [0, snap - 1, snap, len(steps) - 1]
+    p, triangles = setup.mesh.p, setup.mesh.t.T
+    d1, d2 = (p[:, setup.mesh.t[k]] - p[:, setup.mesh.t[0]] for k in (1, 2))
+    area = 0.5 * np.abs(d1[0] * d2[1] - d1[1] * d2[0])
+    fig, axes = plt.subplots(2, 4, figsize=(12, 6))
+    for k, i in enumerate(chosen):
+        x = np.load(states / f"slip_t{run['t']:g}_{n_r}x{n_theta}_{i + 1:03d}.npy")
+        _, w = nodal_fields(setup, x)
+        top = axes[0, k].tripcolor(p[0], p[1], triangles, w, shading="gouraud", cmap="RdBu_r")
+        bending = setup.problem.element_energies(x)["bending"] / area
+        bottom = axes[1, k].tripcolor(p[0], p[1], triangles, facecolors=bending, cmap="magma")
+        axes[0, k].set_title(f"w, $\\Delta$ = {steps[i]['delta']:.4g}", fontsize=8)
+        axes[1, k].set_title(f"bending density, {steps[i]['creases']} creases", fontsize=8)
+        for ax, image in ((axes[0, k], top), (axes[1, k], bottom)):
+            ax.set_aspect("equal")
+            ax.set_axis_off()
+            fig.colorbar(image, ax=ax, shrink=0.7)
+    fig.suptitle(f"sliding rim, t = {run['t']:g}, {n_r} x {n_theta}")
+    fig.tight_layout()
+    fig.savefig(out / "scenes_slip_shapes.png", dpi=120)
 
 
 def _plot_lame(data: dict, out: Path, plt) -> None:
@@ -242,22 +321,24 @@ def _plot_lame(data: dict, out: Path, plt) -> None:
     fig.savefig(out / "scenes_lame.png", dpi=150)
 
 
-#: Slip: both thicknesses on the 8 x 192 mesh (16 elements per wavelength of mode 12), and
-#: the thicker one again on 12 x 288 to check that the fold is resolved.
-SLIP_RUNS = ((2.67e-3, (8, 192)), (1.33e-3, (8, 192)), (2.67e-3, (12, 288)))
-#: Lamé: t over a decade, m scaled as Davidovitch et al.'s t**(-3/4) from m = 16 at t = 1e-3,
-#: each at two meshes (rows, elements per wavelength); then two more wavenumbers at t = 1e-3.
+#: Slip: both thicknesses on the 8 x 192 mesh (16 elements per wavelength of mode 12): about
+#: 15 minutes each to Delta = 0.04 on one core of a loaded machine.
+SLIP_RUNS = ((2.67e-3, (8, 192)), (1.33e-3, (8, 192)))
+#: Lamé: t over a decade, m scaled as Davidovitch et al.'s B**(-1/4) ~ t**(-3/4) from m = 16
+#: at t = 1e-3, each at two meshes (rows, elements per wavelength), the thinnest at a third;
+#: then two more wavenumbers at t = 1e-3 and at t = 1e-4 on the finer mesh.
 LAME_RUNS = ((1e-3, 16, 8, 8), (1e-3, 16, 24, 16), (3.16e-4, 38, 8, 8), (3.16e-4, 38, 24, 16),
-             (1e-4, 90, 8, 8), (1e-4, 90, 24, 16), (1e-3, 10, 8, 8), (1e-3, 26, 8, 8))
+             (1e-4, 90, 8, 8), (1e-4, 90, 24, 16), (1e-4, 90, 48, 24),
+             (1e-3, 10, 24, 16), (1e-3, 26, 24, 16), (1e-4, 50, 24, 16), (1e-4, 160, 24, 16))
 STUDIES = {
-    "clamped": lambda quick, save: {
+    "clamped": lambda quick, save, states: {
         "delta": 0.05 if quick else 0.1,
         "meshes": {f"{n}/wavelength, grading 0.6": clamped_study(0.05 if quick else 0.1, n, 0.6)
                    for n in ((8,) if quick else (12, 24))}},
-    "slip": lambda quick, save: slip_study(((2.67e-3, (4, 96)),) if quick else SLIP_RUNS,
-                                           0.03 if quick else 0.1, save),
-    "lame": lambda quick, save: lame_study(((1e-3, 16, 8, 8),) if quick else LAME_RUNS, 1.9,
-                                           save),
+    "slip": lambda quick, save, states: slip_study(
+        ((2.67e-3, (4, 96)),) if quick else SLIP_RUNS, 0.03 if quick else 0.04, save, states),
+    "lame": lambda quick, save, states: lame_study(
+        ((1e-3, 16, 8, 8),) if quick else LAME_RUNS, 1.9, save),
 }
 PLOTS = {"clamped": _plot_clamped, "slip": _plot_slip, "lame": _plot_lame}
 
@@ -267,7 +348,11 @@ def main(argv=None) -> None:
     parser.add_argument("--quick", action="store_true", help="coarse meshes, short paths")
     parser.add_argument("--only", nargs="+", choices=sorted(STUDIES), default=sorted(STUDIES))
     parser.add_argument("--out", default="docs/img", help="folder for the data and the plots")
+    parser.add_argument("--states", help="folder for the slip runs' states; draws their shapes")
     args = parser.parse_args(argv)
+    states = Path(args.states) if args.states else None
+    if states is not None:
+        states.mkdir(parents=True, exist_ok=True)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     import matplotlib
@@ -281,9 +366,11 @@ def main(argv=None) -> None:
         def save(data, path=path):
             path.write_text(json.dumps(data, indent=1, default=float))
 
-        data = STUDIES[name](args.quick, save)
+        data = STUDIES[name](args.quick, save, states)
         save(data)
         PLOTS[name](data, out, plt)
+        if name == "slip" and states is not None:
+            plot_slip_shapes(data, states, out, plt)
 
 
 if __name__ == "__main__":
