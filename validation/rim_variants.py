@@ -57,10 +57,11 @@ def layer_width(distance: np.ndarray, hoop: np.ndarray) -> float:
     return float(np.interp(half, [hoop[j - 1], hoop[j]], [distance[j - 1], distance[j]]))
 
 
-def clamped_study(delta: float, per_wavelength: int, grading: float) -> dict:
-    """Both rims on the representative sample at ``delta``, rows graded toward the rim."""
+def clamped_study(delta: float, per_wavelength: int, grading: float,
+                  rims: tuple[str, ...] = ("inner-lame", "clamped")) -> dict:
+    """The ``rims`` on the representative sample at ``delta``, rows graded toward the rim."""
     out = {}
-    for rim in ("inner-lame", "clamped"):
+    for rim in rims:
         scene = Scene(**REPRESENTATIVE, rim=rim, delta_max=delta, grading=grading,
                       elements_per_wavelength=per_wavelength)
         setup, tic = InnerLame(scene), time.perf_counter()
@@ -307,8 +308,15 @@ def _plot_lame(data: dict, out: Path, plt) -> None:
     thicknesses = sorted({run["t"] for run in data["runs"].values()}, reverse=True)
     meshes = sorted({(run["n_r"], run["per_wavelength"]) for run in data["runs"].values()})
     markers = "os^dv"
+    # The crossover at the scaled wavenumber: the first m run at each thickness; the other
+    # wavenumbers are compared by their energies (docs/scenes.md).
+    scaled = {}
+    for run in data["runs"].values():
+        scaled.setdefault(run["t"], run["m"])
     for label, run in data["runs"].items():
-        steps = [r for r in run["steps"] if r["tau"] >= 1.4]
+        if run["m"] != scaled[run["t"]]:
+            continue
+        steps = [r for r in run["steps"] if r["tau"] >= 1.55]
         color = f"C{thicknesses.index(run['t'])}"
         marker = markers[meshes.index((run["n_r"], run["per_wavelength"])) % len(markers)]
         ax.plot([r["tau"] for r in steps], [r["extent"] for r in steps], marker + "-",
@@ -321,6 +329,11 @@ def _plot_lame(data: dict, out: Path, plt) -> None:
     fig.savefig(out / "scenes_lame.png", dpi=150)
 
 
+BOTH = ("inner-lame", "clamped")
+#: Clamped: both rims at rows graded 0.6 (s**2 law, graded()), then the clamped rim alone on
+#: rows graded ever more toward the rim until the boundary layer's width converges.
+CLAMPED_MESHES = ((12, 0.6, BOTH), (24, 0.6, BOTH), (24, 0.9, ("clamped",)),
+                  (24, 0.97, ("clamped",)))
 #: Slip: both thicknesses on the 8 x 192 mesh (16 elements per wavelength of mode 12): about
 #: 15 minutes each to Delta = 0.04 on one core of a loaded machine.
 SLIP_RUNS = ((2.67e-3, (8, 192)), (1.33e-3, (8, 192)))
@@ -333,8 +346,9 @@ LAME_RUNS = ((1e-3, 16, 8, 8), (1e-3, 16, 24, 16), (3.16e-4, 38, 8, 8), (3.16e-4
 STUDIES = {
     "clamped": lambda quick, save, states: {
         "delta": 0.05 if quick else 0.1,
-        "meshes": {f"{n}/wavelength, grading 0.6": clamped_study(0.05 if quick else 0.1, n, 0.6)
-                   for n in ((8,) if quick else (12, 24))}},
+        "meshes": {f"{n}/wavelength, grading {g}": clamped_study(0.05 if quick else 0.1, n, g,
+                                                                  rims)
+                   for n, g, rims in (((8, 0.6, BOTH),) if quick else CLAMPED_MESHES)}},
     "slip": lambda quick, save, states: slip_study(
         ((2.67e-3, (4, 96)),) if quick else SLIP_RUNS, 0.03 if quick else 0.04, save, states),
     "lame": lambda quick, save, states: lame_study(
