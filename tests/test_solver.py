@@ -199,3 +199,19 @@ def test_path_halves_a_step_whose_prediction_overshoots_the_branch(cuts):
         assert not any(s.snap for s in steps)
     else:
         assert offsets[0] == pytest.approx(-1.0, abs=1e-6) and steps[0].snap
+
+
+def test_a_descent_through_negative_curvature_continues_as_a_snap():
+    """A solve that left the basin along negative curvature is continued, not cut back.
+
+    With no overshoot cuts and a 2-iteration budget, the descent from d = -0.64 to the
+    far well of :class:`CurvedValley` stops unconverged after negative-curvature steps;
+    the path must finish that descent at the same load (a snap) instead of shrinking
+    the increment toward ``min_step``.
+    """
+    steps = follow(CurvedValley(), lambda load: Constraints(2).fix(np.array([0]), load).build(),
+                   0.8, np.zeros(2), PathOptions(first_step=0.8, overshoot_cuts=0),
+                   NewtonOptions(energy_scale=1e-6, max_iterations=2))
+    assert [s.load for s in steps] == [0.8] and steps[0].cutbacks == 0
+    assert steps[0].snap and steps[0].stable
+    assert steps[0].x[1] - 0.64 == pytest.approx(-1.0, abs=1e-6)

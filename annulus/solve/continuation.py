@@ -299,10 +299,11 @@ def follow(
             cutbacks, overshoots = cutbacks + 1, overshoots + 1
             continue
         snap = result.negative_curvature_steps > 0
-        if not result.converged and result.saddles:
-            # The followed minimum has become a saddle at this load: descend on from where
-            # the solve left it, as a slowly loaded sheet snaps (a smaller increment would
-            # only find the fold again).
+        if not result.converged and (result.saddles or result.negative_curvature_steps):
+            # The solve has left the followed basin along negative curvature (past the
+            # overshoot cuts, or the minimum has become a saddle at this load): descend on
+            # from where it stopped, as a slowly loaded sheet snaps.  A smaller increment
+            # would only find the fold again, after cut-backs down to ``min_step``.
             first, result = result, minimize(problem, result.x, new, snap_newton)
             spent += result.factorizations
             _prepend(first, result)
