@@ -147,6 +147,12 @@ def test_short_exact_sector_run(tmp_path):
     fvk = exact_side_by_side.load(tmp_path / "fvk")
     text = exact_side_by_side.table(fvk, record, deltas=(0.005, 0.01))
     assert text.count("\n| 0.0") == 2 and "nan" not in text.split("Fig. 5")[0]
+    # rim flanks of an inextensible rim: cos alpha = 1 - Delta in exact kinematics (measured
+    # 8.24 deg against 8.11 at this mesh), FvK's isometry tan alpha = sqrt(2 Delta)/(1 - Delta)
+    flank = exact_side_by_side.rim_flank_slope(tmp_path / "exact")
+    assert flank == pytest.approx(np.arccos(0.99), rel=0.03)
+    assert exact_side_by_side.rim_flank_slope(tmp_path / "fvk") == pytest.approx(
+        np.arctan(np.sqrt(0.02) / 0.99), rel=0.03)
     exact_side_by_side.plot(fvk, record, tmp_path / "side.png")
     assert (tmp_path / "side.png").stat().st_size > 0
 
