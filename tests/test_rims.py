@@ -93,3 +93,13 @@ def test_creases_count_equal_wrinkles_and_ignore_small_bumps():
     # One strong crease and eleven at a fifth of its height: only the strong one counts.
     profile = (1.0 + np.cos(12 * theta)) * np.where(np.abs(theta - np.pi) < 0.2, 1.0, 0.2)
     assert creases(profile)[0] == 1
+
+
+def test_equivalent_width_of_a_uniformly_compressed_layer():
+    from validation.rim_variants import equivalent_width
+
+    # Rings of width 0.005 (centres 0.0025, 0.0075, ...): compression 0.1 in the first two.
+    centres = 0.0025 + 0.005 * np.arange(40)
+    hoop = np.where(centres < 0.01, -0.1, 0.0)
+    assert equivalent_width(centres, hoop, 0.1) == pytest.approx(0.01)
+    assert equivalent_width(centres, 0.5 * hoop, 0.1) == pytest.approx(0.005)

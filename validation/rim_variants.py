@@ -57,6 +57,23 @@ def layer_width(distance: np.ndarray, hoop: np.ndarray) -> float:
     return float(np.interp(half, [hoop[j - 1], hoop[j]], [distance[j - 1], distance[j]]))
 
 
+def equivalent_width(distance: np.ndarray, hoop: np.ndarray, delta: float,
+                     reach: float = 0.05) -> float:
+    """Width of a layer at the rim's full compression ``delta`` holding the same hoop strain.
+
+    ``int_0^reach |<eps_tt>| dr / delta`` over the element rings whose outer edge lies within
+    ``reach`` of the rim (ring edges recovered from the ring centres ``distance``, the first
+    edge at the rim).  Unlike :func:`layer_width`, which is tied to the first ring's value,
+    it converges when the rows are graded ever more toward the rim.
+    """
+    edges = [0.0]
+    for centre in distance:
+        edges.append(2.0 * centre - edges[-1])
+    outer = np.array(edges[1:])
+    inside = outer <= reach * (1 + 1e-9)
+    return float(np.sum((np.abs(hoop) * np.diff(edges))[inside]) / delta)
+
+
 def clamped_study(delta: float, per_wavelength: int, grading: float,
                   rims: tuple[str, ...] = ("inner-lame", "clamped")) -> dict:
     """The ``rims`` on the representative sample at ``delta``, rows graded toward the rim."""
@@ -70,6 +87,7 @@ def clamped_study(delta: float, per_wavelength: int, grading: float,
         measured = measure(setup, x, delta)
         out[rim] = {"distance": distance.tolist(), "hoop_strain": hoop.tolist(),
                     "layer_width": layer_width(distance, hoop), "rim_hoop_strain": hoop[0],
+                    "equivalent_width": equivalent_width(distance, hoop, delta),
                     "energy": measured["energy"], "m": measured["m"],
                     "alpha_out": measured["alpha_out"], "wall_s": time.perf_counter() - tic}
     return out
@@ -220,15 +238,17 @@ def lame_study(runs: tuple[tuple[float, int, int, int], ...], tau_max: float,
 
 
 def _plot_clamped(data: dict, out: Path, plt) -> None:
-    fig, ax = plt.subplots(figsize=(5, 3.5))
+    fig, ax = plt.subplots(figsize=(6, 4))
     for mesh, rims in data["meshes"].items():
         for rim, run in rims.items():
+            width = equivalent_width(run["distance"], run["hoop_strain"], data["delta"])
             ax.plot(run["distance"], run["hoop_strain"], "o-", ms=3,
-                    label=f"{rim}, {mesh} (layer {run['layer_width']:.3f})")
-    ax.set(xlabel="distance from the inner rim $r - 1$",
+                    label=f"{rim}, {mesh} (half-width {run['layer_width']:.3f}, "
+                          f"equivalent {width:.4f})")
+    ax.set(xlabel="distance from the inner rim $r - 1$", xscale="log",
            ylabel=r"mean hoop strain $\epsilon_{\theta\theta}$",
            title=f"representative sample, $\\Delta$ = {data['delta']:g}")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=6)
     fig.tight_layout()
     fig.savefig(out / "scenes_clamped.png", dpi=150)
 
