@@ -302,10 +302,8 @@ def _outer_dw_modes(setup: InnerLame, x: np.ndarray) -> tuple[int, float]:
     ring = setup.full_ring(np.vstack([setup.mesh.p, dw]), setup.scene.n_r)[2]
     if np.ptp(ring) == 0.0:
         return 0, 0.0
-    # The outer-rim nodes are equally spaced in theta, where the least-squares fit of
-    # obs.fourier_wavenumber is the discrete Fourier transform: the same mode, at FFT cost.
-    amplitude = np.abs(np.fft.rfft(ring)[1: ring.size // 3 + 1])
-    return int(np.argmax(amplitude)) + 1, float(np.abs(dw).max())
+    theta = 2 * np.pi * np.arange(ring.size) / ring.size
+    return obs.fourier_wavenumber(theta, ring, kmax=ring.size // 3), float(np.abs(dw).max())
 
 
 def _dynamic_record(setup: InnerLame, step: DynamicStep, full: bool) -> dict:
