@@ -349,8 +349,9 @@ def test_a_killed_worker_marks_result_and_catalog_failed(tmp_path):
 
 
 def test_ctrl_c_leaves_every_case_interrupted_or_pending_in_both(tmp_path):
-    # Longer paths than SPEC's, so that Ctrl-C finds cases part-way.
-    spec = _write(tmp_path, SPEC.replace("delta_max = 0.006", "delta_max = 0.05"))
+    # Longer paths than SPEC's (at least 200 steps of 1e-3), so that Ctrl-C finds cases
+    # part-way: the workers may finish a few more steps while the cluster shuts down.
+    spec = _write(tmp_path, SPEC.replace("delta_max = 0.006", "delta_max = 0.2"))
     out = tmp_path / "sweep"
     command = [sys.executable, "-m", "annulus.cli", "sweep", str(spec), "--out", str(out),
                "--workers", "2", "--quiet"]
@@ -378,7 +379,7 @@ def test_ctrl_c_leaves_every_case_interrupted_or_pending_in_both(tmp_path):
     case["mode_band"] = tuple(case["mode_band"])
     done = sweep.run_case(case, row["folder"])  # what a rerun does with it: resume
     assert done["status"] == "complete" and done["steps"] > row["steps"]
-    assert done["delta"] == pytest.approx(0.05)
+    assert done["delta"] == pytest.approx(0.2)
 
 
 def test_a_sweep_of_a_sub_list_keeps_every_row(tmp_path, reference, cluster):
