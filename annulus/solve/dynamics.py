@@ -74,7 +74,7 @@ import scipy.sparse as sp
 
 from ..engine.constraints import AffineConstraint
 from ..engine.linalg import factorize
-from .minimizer import EnergyProblem, NewtonOptions, SolveResult
+from .minimizer import EnergyProblem, NewtonOptions, SolveResult, relaxed_state
 
 
 def smooth_step(x: float | np.ndarray) -> float | np.ndarray:
@@ -359,17 +359,6 @@ BACKTRACKING = (1.0, 0.25, 0.0625)
 CONTRACTION = 0.1
 
 
-def _relaxed(potential: IncrementalPotential, constraint: AffineConstraint, y: np.ndarray,
-             relax: bool) -> tuple[np.ndarray, np.ndarray, float]:
-    """``y`` after the exact membrane relaxation (if ``relax``), its state and ``Pi`` there."""
-    y = y.copy()
-    if relax:
-        columns, eta = potential.relax(constraint.expand(y), constraint)
-        y[columns] += eta
-    x = constraint.expand(y)
-    return y, x, potential.energy(x)
-
-
 def solve_step(
     potential: IncrementalPotential,
     x0: np.ndarray,
@@ -416,7 +405,7 @@ def solve_step(
     iterate.  A fresh factorization whose direction lowers
     nothing ends the solve (``Pi`` is stationary to round-off but the tolerance is not met).
     """
-    y, x, energy = _relaxed(potential, constraint, constraint.restrict(np.asarray(x0, float)),
+    y, x, energy = relaxed_state(potential, constraint, constraint.restrict(np.asarray(x0, float)),
                             newton.relax)
     result = SolveResult(x=x, converged=False, iterations=0, reason="", negative_eigenvalues=0)
     factor, weights, age, previous = None, None, 0, np.inf
@@ -464,14 +453,14 @@ def solve_step(
         if decrement <= tolerance and rho2 <= tolerance:
             # The converged step is taken too, as the static minimizer does: it squares
             # the remaining error of a fresh factorization.
-            trial = _relaxed(potential, constraint, y + d, newton.relax)
+            trial = relaxed_state(potential, constraint, y + d, newton.relax)
             if np.isfinite(trial[2]) and trial[2] <= energy + tolerance:
                 y, x, energy = trial
             result.x, result.converged, result.reason = x, True, "converged"
             result.energy_history.append(energy)
             return result
         for length in BACKTRACKING:
-            trial = _relaxed(potential, constraint, y + length * d, newton.relax)
+            trial = relaxed_state(potential, constraint, y + length * d, newton.relax)
             if np.isfinite(trial[2]) and trial[2] <= energy + round_off:
                 y, x, energy = trial
                 result.x = x

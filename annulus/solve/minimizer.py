@@ -228,15 +228,24 @@ def _negative_curvature_step(A, r, directions, weights, radius):
     return max(candidates, key=lambda p: _model(A, r, p))
 
 
+def relaxed_state(problem: EnergyProblem, constraint: AffineConstraint, y: np.ndarray,
+                  relax: bool) -> tuple[np.ndarray, np.ndarray, float]:
+    """Reduced unknowns ``y`` after ``problem.relax`` (if ``relax``), the state and its energy.
+
+    ``y`` itself is left unchanged.  Every trial of :func:`minimize` and of the dynamic
+    time steps (:mod:`annulus.solve.dynamics`) is evaluated here.
+    """
+    y = np.array(y, dtype=float)
+    if relax:
+        columns, eta = problem.relax(constraint.expand(y), constraint)
+        y[columns] += eta
+    x = constraint.expand(y)
+    return y, x, problem.energy(x)
+
+
 def _trial(problem, constraint, y, p, relax):
     """The trial ``y + p`` (membrane-relaxed), its full state and its energy."""
-    y_trial = y + p
-    x_trial = constraint.expand(y_trial)
-    if relax:
-        columns, eta = problem.relax(x_trial, constraint)
-        y_trial[columns] += eta
-        x_trial = constraint.expand(y_trial)
-    return y_trial, x_trial, problem.energy(x_trial)
+    return relaxed_state(problem, constraint, y + p, relax)
 
 
 def minimize(
