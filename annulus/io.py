@@ -33,10 +33,39 @@ def _atomic_write(path: Path, write) -> None:
         raise
 
 
-def write_json(path: Path, record: dict) -> None:
-    """Write ``record`` as JSON atomically (NaN is written as null)."""
-    text = json.dumps(_jsonable(record), indent=1, allow_nan=False)
+def write_json(path: Path, record: dict | str) -> None:
+    """Write ``record`` as JSON atomically (NaN is written as null); a str is written as is."""
+    text = record if isinstance(record, str) else json.dumps(_jsonable(record), indent=1,
+                                                              allow_nan=False)
     _atomic_write(Path(path), lambda handle: handle.write(text.encode()))
+
+
+class RecordText:
+    """The JSON text of a run record whose ``steps`` only grow, each step encoded once.
+
+    A run rewrites its record after every accepted step; encoding the whole history each
+    time made those writes quadratic in the number of steps (7 of the 42 s of the
+    representative sector run, docs/performance.md).  The text has the record's other keys
+    indented and one step per line, last; NaN is written as null.  A step must not change
+    once it is in ``record["steps"]`` (a replaced step object is re-encoded).
+    """
+
+    def __init__(self) -> None:
+        self._steps: list[tuple[dict, str]] = []
+
+    def __call__(self, record: dict) -> str:
+        """The JSON text of ``record``."""
+        steps = record["steps"]
+        kept = 0
+        while kept < min(len(steps), len(self._steps)) and self._steps[kept][0] is steps[kept]:
+            kept += 1
+        self._steps[kept:] = [(step, json.dumps(_jsonable(step), separators=(",", ":"),
+                                                allow_nan=False)) for step in steps[kept:]]
+        head = json.dumps(_jsonable({k: v for k, v in record.items() if k != "steps"}),
+                          indent=1, allow_nan=False)
+        body = ",\n  ".join(text for _, text in self._steps)
+        listed = f"[\n  {body}\n ]" if body else "[]"
+        return f'{head[:-2]},\n "steps": {listed}\n}}' if head != "{}" else f'{{"steps": {listed}}}'
 
 
 def write_npz(path: Path, **arrays: np.ndarray) -> None:

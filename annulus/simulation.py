@@ -99,7 +99,7 @@ def save_fields(setup: InnerLame, x: np.ndarray, folder: Path, name: str) -> Non
                  triangles=setup.mesh.t)
 
 
-def _save_checkpoint(folder: Path, record: dict, path: PathState) -> None:
+def _save_checkpoint(folder: Path, record: dict, path: PathState, text: io.RecordText) -> None:
     """Write the path state together with the record, then the record alone.
 
     ``state.npz`` is the authoritative checkpoint: it holds the record of every
@@ -108,10 +108,10 @@ def _save_checkpoint(folder: Path, record: dict, path: PathState) -> None:
     itself complete and marked ``running``.
     """
     extra = {} if path.factor_state is None else {"factor_state": path.factor_state}
+    encoded = text(record)
     io.write_npz(folder / "state.npz", states=np.array(path.states), loads=np.array(path.loads),
-                 increment=np.array(path.increment), record=np.array(json.dumps(record)),
-                 **extra)
-    io.write_json(folder / "result.json", record)
+                 increment=np.array(path.increment), record=np.array(encoded), **extra)
+    io.write_json(folder / "result.json", encoded)
 
 
 def load_checkpoint(folder: Path) -> tuple[dict, PathState | DynamicState]:
@@ -207,6 +207,7 @@ def run_scene(
         record, start = resume
         record["status"], record["reason"] = "running", ""
     previous_wall = record["timing"]["wall_s"]
+    text = io.RecordText()
     last = {"x": None if start is None else start.states[-1]}
 
     def open_folder() -> None:
@@ -220,7 +221,7 @@ def run_scene(
         last.update(x=step.x, path=step.path)
         record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
         open_folder()
-        _save_checkpoint(folder, record, step.path)
+        _save_checkpoint(folder, record, step.path, text)
         if progress is not None:
             progress(step, measured)
 
@@ -244,16 +245,16 @@ def run_scene(
         record["reason"] = f"interrupted; continue with: annulus run --resume {folder}"
         if "path" in last:  # the checkpoint may lag the record if the stop came mid-write
             open_folder()
-            _save_checkpoint(folder, record, last["path"])
+            _save_checkpoint(folder, record, last["path"], text)
         record["timing"]["wall_s"] = previous_wall
-        _finish(setup, record, folder, last["x"], tic)
+        _finish(setup, record, folder, last["x"], tic, text)
         raise
     record["timing"]["wall_s"] = previous_wall
-    return _finish(setup, record, folder, last["x"], tic)
+    return _finish(setup, record, folder, last["x"], tic, text)
 
 
 def _finish(setup: InnerLame, record: dict, folder: Path, x: np.ndarray | None,
-            tic: float) -> dict:
+            tic: float, text: io.RecordText) -> dict:
     """Snaps, validity warnings, ``result.json``, then the fields and plots of state ``x``.
 
     ``result.json`` is written before the plots, so a second interruption while plotting
@@ -263,12 +264,12 @@ def _finish(setup: InnerLame, record: dict, folder: Path, x: np.ndarray | None,
     record["warnings"] = validity.warnings(setup.scene, record["steps"])
     wall = record["timing"]["wall_s"]
     record["timing"]["wall_s"] = wall + time.perf_counter() - tic
-    io.write_json(folder / "result.json", record)
+    io.write_json(folder / "result.json", text(record))
     if x is not None:
         save_fields(setup, x, folder, "final")
         _figures(setup, x, record, folder)
         record["timing"]["wall_s"] = wall + time.perf_counter() - tic
-        io.write_json(folder / "result.json", record)
+        io.write_json(folder / "result.json", text(record))
     return record
 
 
@@ -385,6 +386,7 @@ def run_dynamic(
         record, start = resume
         record["status"], record["reason"] = "running", ""
     previous_wall = record["timing"]["wall_s"]
+    text = io.RecordText()
 
     def on_dynamic(step: DynamicStep) -> None:
         index = len(record["steps"])
@@ -397,9 +399,9 @@ def run_dynamic(
             (folder / f"{measured['frame'][:-4]}.npz").unlink()
         record["steps"].append(measured)
         record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
-        io.write_npz(folder / "state.npz", record=np.array(json.dumps(record)),
-                     **step.state.arrays())
-        io.write_json(folder / "result.json", record)
+        encoded = text(record)
+        io.write_npz(folder / "state.npz", record=np.array(encoded), **step.state.arrays())
+        io.write_json(folder / "result.json", encoded)
         if full:
             _write_series(folder, record["steps"])
         if progress is not None:
@@ -409,7 +411,7 @@ def run_dynamic(
         measured = {**measure(setup, step.x, step.load), "stage": "static"}
         record["steps"].append(_step_record(step, measured, setup.copies))
         record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
-        _save_checkpoint(folder, record, step.path)
+        _save_checkpoint(folder, record, step.path, text)
         if progress is not None:
             progress(step, measured)
 
@@ -437,7 +439,7 @@ def run_dynamic(
         record["status"] = "interrupted"
         record["reason"] = f"interrupted; continue with: annulus run --resume {folder}"
         record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
-        io.write_json(folder / "result.json", record)
+        io.write_json(folder / "result.json", text(record))
         raise
     record["dynamics"] = validity.kinetic_summary(record["steps"], scene.t)
     record["warnings"] = validity.warnings(scene, record["steps"])
@@ -452,7 +454,7 @@ def run_dynamic(
             plots.wavenumber_history(dynamic, folder / "wavenumber.png")
             plots.dynamic_energies(dynamic, folder / "energies_time.png")
     record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
-    io.write_json(folder / "result.json", record)
+    io.write_json(folder / "result.json", text(record))
     return record
 
 

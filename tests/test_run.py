@@ -299,3 +299,24 @@ def test_shape_and_top_views_share_the_colour_range_and_z_ticks_stay_few(tmp_pat
     low, high = ax3d.get_zlim()
     shown = [z for z in ax3d.get_zticks() if low <= z <= high]
     assert 2 <= len(shown) <= 3
+
+
+def test_record_text_encodes_each_step_once_and_matches_the_whole_record():
+    import json
+
+    from annulus import io
+
+    text = io.RecordText()
+    record = {"schema": io.SCHEMA, "status": "running", "steps": [], "timing": {"wall_s": 0.0}}
+    whole = lambda r: json.loads(json.dumps(io._jsonable(r), allow_nan=False))  # noqa: E731
+    assert json.loads(text(record)) == whole(record)
+    for k in range(4):
+        record["steps"].append({"delta": np.float64(0.1 * k), "m": np.int64(k),
+                                "profile": [1.0, float("nan")], "ok": True})
+        record["timing"]["wall_s"] = float(k)
+        assert json.loads(text(record)) == whole(record)
+    record["steps"][1] = {"delta": 5.0}  # a replaced step object is re-encoded
+    assert json.loads(text(record))["steps"][1] == {"delta": 5.0}
+    del record["steps"][2:]  # a shorter history (e.g. another record) is not padded
+    assert json.loads(text(record)) == whole(record)
+    assert text(record).count("\n  {") == 2  # one step per line
