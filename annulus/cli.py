@@ -358,6 +358,10 @@ class _Stop:
         raise KeyboardInterrupt
 
 
+def _warn(warning: str) -> None:
+    print(f"annulus: warning: {warning}", file=sys.stderr)
+
+
 def _run(args: argparse.Namespace) -> int:
     import signal
     import threading
@@ -420,7 +424,7 @@ def _run(args: argparse.Namespace) -> int:
                 if main_thread and signal.getsignal(sig) is not signal.SIG_IGN}
     try:
         record = run_scene(scene, folder, overwrite=args.overwrite, progress=progress,
-                           resume=resume)
+                           resume=resume, notify=_warn)
     except KeyboardInterrupt:
         if bar is not None:
             bar.close()
@@ -437,7 +441,7 @@ def _run(args: argparse.Namespace) -> int:
     if bar is not None:
         bar.close()
     for warning in record.get("warnings", []):
-        print(f"annulus: warning: {warning}", file=sys.stderr)
+        _warn(warning)
     if record["status"] != "complete":
         print(f"annulus: run failed: {record['reason']} (results so far in {folder})",
               file=sys.stderr)

@@ -114,6 +114,51 @@ def _save_checkpoint(folder: Path, record: dict, path: PathState, text: io.Recor
     io.write_json(folder / "result.json", encoded)
 
 
+#: Peak resident memory per unknown at the reference size, measured on runs of this
+#: project (docs/performance.md, "Where the memory goes"): the FvK full annulus at the 1 %
+#: mesh (321 600 unknowns, SuperLU) peaked at 6.3 GB; the exact sector at 24 elements per
+#: wavelength (16 578 unknowns) at 1.43 GB.
+PEAK_BYTES_PER_UNKNOWN = {"fvk": 19.0e3, "exact": 96.7e3}
+_REFERENCE_UNKNOWNS = 321_600
+_BASE_BYTES = 0.2e9
+
+
+def memory_estimate(unknowns: int, kinematics: str = "fvk") -> float:
+    """Estimated peak resident memory (bytes) of a run with ``unknowns`` DOFs.
+
+    ``0.2 GB + c n ln n / ln n_ref``: the factors of a sparse direct solver on a 2-D mesh
+    fill in as ``n log n``, and ``c`` (:data:`PEAK_BYTES_PER_UNKNOWN`) is scaled to a
+    measured peak at ``n_ref = 321 600``.  It reproduces the FvK one-wavelength sector at
+    the 1 % mesh (13 059 unknowns) to 0.39 GB against the 0.33 GB measured.
+    """
+    n = max(int(unknowns), 2)
+    scale = np.log(n) / np.log(_REFERENCE_UNKNOWNS)
+    return _BASE_BYTES + PEAK_BYTES_PER_UNKNOWN[kinematics] * n * scale
+
+
+def available_memory() -> float | None:
+    """``MemAvailable`` of ``/proc/meminfo`` in bytes, or None where it cannot be read."""
+    try:
+        with open("/proc/meminfo") as handle:
+            for line in handle:
+                if line.startswith("MemAvailable:"):
+                    return float(line.split()[1]) * 1024.0
+    except (OSError, ValueError, IndexError):
+        return None
+    return None
+
+
+def memory_warning(unknowns: int, kinematics: str, available: float | None) -> str | None:
+    """A sentence when the run's estimated peak exceeds 80 % of the available memory."""
+    need = memory_estimate(unknowns, kinematics)
+    if available is None or need <= 0.8 * available:
+        return None
+    return (f"this mesh has {unknowns} unknowns and needs about {need / 1e9:.1f} GB at its "
+            f"peak (estimate), against {available / 1e9:.1f} GB available: the run may be "
+            f"killed by the operating system (its accepted steps stay resumable); a sector "
+            f"(--sector) or a coarser mesh needs less")
+
+
 def load_checkpoint(folder: Path) -> tuple[dict, PathState | DynamicState]:
     """The record and path state of an interrupted run.
 
@@ -163,6 +208,7 @@ def run_scene(
     overwrite: bool = False,
     progress: Callable[[Step, dict], None] | None = None,
     resume: tuple[dict, PathState] | None = None,
+    notify: Callable[[str], None] | None = None,
 ) -> dict:
     """Run ``scene`` and write its results into ``folder``.
 
@@ -182,6 +228,9 @@ def run_scene(
         Called with each accepted step and its measurements.
     resume : tuple, optional
         ``load_checkpoint(folder)``: continue that run from its last accepted step.
+    notify : callable, optional
+        Called, before the first step, with each warning found then (the memory estimate,
+        :func:`memory_warning`); the warnings are also kept in ``result.json``.
 
     Returns
     -------
@@ -197,6 +246,11 @@ def run_scene(
     tic = time.perf_counter()
     folder = io.check_folder(folder, overwrite or resume is not None)
     setup = discretize(scene)
+    early = [w for w in [memory_warning(setup.space.size, scene.kinematics,
+                                        available_memory())] if w]
+    for warning in early:
+        if notify is not None:
+            notify(warning)
     measure_state = measure_lame if scene.problem == "lame" else measure
     if resume is None:
         record = {"schema": io.SCHEMA, "status": "running", "reason": "",
@@ -247,21 +301,21 @@ def run_scene(
             open_folder()
             _save_checkpoint(folder, record, last["path"], text)
         record["timing"]["wall_s"] = previous_wall
-        _finish(setup, record, folder, last["x"], tic, text)
+        _finish(setup, record, folder, last["x"], tic, text, early)
         raise
     record["timing"]["wall_s"] = previous_wall
-    return _finish(setup, record, folder, last["x"], tic, text)
+    return _finish(setup, record, folder, last["x"], tic, text, early)
 
 
 def _finish(setup: InnerLame, record: dict, folder: Path, x: np.ndarray | None,
-            tic: float, text: io.RecordText) -> dict:
+            tic: float, text: io.RecordText, early: list[str]) -> dict:
     """Snaps, validity warnings, ``result.json``, then the fields and plots of state ``x``.
 
     ``result.json`` is written before the plots, so a second interruption while plotting
     loses no record; it is rewritten with the final wall time afterwards.
     """
     record["snaps"] = _snaps(record["steps"])
-    record["warnings"] = validity.warnings(setup.scene, record["steps"])
+    record["warnings"] = early + validity.warnings(setup.scene, record["steps"])
     wall = record["timing"]["wall_s"]
     record["timing"]["wall_s"] = wall + time.perf_counter() - tic
     io.write_json(folder / "result.json", text(record))

@@ -320,3 +320,30 @@ def test_record_text_encodes_each_step_once_and_matches_the_whole_record():
     del record["steps"][2:]  # a shorter history (e.g. another record) is not padded
     assert json.loads(text(record)) == whole(record)
     assert text(record).count("\n  {") == 2  # one step per line
+
+
+def test_memory_estimate_reproduces_the_measured_peaks():
+    """Peaks measured on this machine (docs/performance.md): the FvK full annulus at the 1 %
+    mesh, 321 600 unknowns, 6.3 GB; its one-wavelength sector, 13 059 unknowns, 0.33 GB;
+    the exact sector, 16 578 unknowns, 1.43 GB."""
+    from annulus.simulation import memory_estimate, memory_warning
+
+    for n, kinematics, measured in ((321_600, "fvk", 6.3e9), (13_059, "fvk", 0.33e9),
+                                    (16_578, "exact", 1.43e9)):
+        assert 0.95 * measured < memory_estimate(n, kinematics) < 1.2 * measured
+    assert memory_warning(321_600, "fvk", None) is None  # nothing known: no warning
+    assert memory_warning(321_600, "fvk", 24e9) is None
+    warning = memory_warning(321_600, "fvk", 4e9)
+    assert "6.3 GB" in warning and "4.0 GB available" in warning
+
+
+def test_a_run_too_large_for_the_memory_warns_before_its_first_step(tmp_path, capsys,
+                                                                   monkeypatch):
+    import annulus.simulation as simulation
+
+    monkeypatch.setattr(simulation, "available_memory", lambda: 1e6)
+    assert main(["run", *TINY, "--imperfection", "mode 6", "--out", str(tmp_path / "run")]) == 0
+    err = capsys.readouterr().err
+    assert "needs about" in err and "GB available" in err
+    record = json.loads((tmp_path / "run" / "result.json").read_text())
+    assert any("needs about" in w for w in record["warnings"])
