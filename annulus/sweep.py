@@ -4,7 +4,7 @@ A sweep spec is TOML (docs/sweeps.md): a ``[base]`` table of scene keys, a ``[gr
 whose lists are crossed, and optional ``[[case]]`` tables, each one more case over the base.
 :func:`run_sweep` runs every case with :func:`annulus.simulation.run_scene` on a Dask
 ``distributed`` cluster (a ``LocalCluster`` of worker processes, or an existing scheduler), each
-in ``OUT/cases/<id>/`` where ``id`` is a hash of the case's full scene, and writes
+in ``OUT/cases/<id>/`` where ``id`` is a hash of the case's scene (:func:`case_id`), and writes
 ``OUT/catalog.csv`` and ``OUT/catalog.json`` (docs/results.md).  A rerun reuses finished cases
 and resumes interrupted ones from their checkpoint.
 """
@@ -33,8 +33,8 @@ from model.predictions import PREDICTION_UNITS
 from . import io
 from .scenes.scene import Scene, load_scene
 
-#: Version of the catalog layout (docs/results.md).
-CATALOG_SCHEMA = "annulus.catalog/1"
+#: Version of the catalog layout (docs/results.md); 2: case ids relative to :data:`ID_DEFAULTS`.
+CATALOG_SCHEMA = "annulus.catalog/2"
 #: Tables a sweep spec may hold.
 SPEC_TABLES = ("base", "grid", "case")
 #: Scene keys, in the order of the :class:`~annulus.scenes.scene.Scene` fields.
@@ -56,6 +56,47 @@ MODEL_KEYS = tuple(k for k in PREDICTION_UNITS if k not in _MODEL_INPUTS) + (
 #: Every catalog column, in order.
 COLUMNS = ("id", "status", "reason", "folder", *SCENE_KEYS, *MEASURED,
            *(f"model_{k}" for k in MODEL_KEYS))
+#: The scene values a case id is taken relative to (:func:`case_id`): the defaults of every
+#: :class:`~annulus.scenes.scene.Scene` key when ids became relative (catalog schema 2),
+#: frozen here so that changing a default later changes the id of no scene.  A key added to
+#: ``Scene`` later is compared with its own default instead, and left out of the hash there.
+ID_DEFAULTS = {
+    "w": 1.0,
+    "t": 0.00267,
+    "E": 907125.0,
+    "nu": 0.475,
+    "delta_max": 0.267,
+    "imperfection": "mode 12",
+    "amplitude": 5.0,
+    "seed": 0,
+    "mode_band": [2, 40],
+    "spectral_slope": 0.0,
+    "n_r": 10,
+    "n_theta": 192,
+    "grading": 0.0,
+    "membrane_order": 3,
+    "bending": "morley",
+    "first_step": 0.0001,
+    "max_step": 0.02,
+    "elements_per_wavelength": None,
+    "problem": "inner-lame",
+    "tension_in": 0.0,
+    "tension_out": 0.0,
+    "rim": "inner-lame",
+    "sector": None,
+    "protocol": "static",
+    "density": 1000.0,
+    "ramp_time": 20.0,
+    "damping": 5.0,
+    "scheme": "backward_euler",
+    "time_step": 0.01,
+    "max_time_step": 0.2,
+    "min_time_step": 1e-06,
+    "inplane_inertia": False,
+    "dynamic_until": 1.0,
+    "output_every": 10,
+    "kinematics": "fvk",
+}
 
 
 def expand(spec: dict) -> list[dict]:
@@ -147,14 +188,67 @@ def load_spec(path: str | Path) -> list[dict]:
 
 
 def case_id(scene: dict) -> str:
-    """Content hash of a case: 16 hex digits of the SHA-256 of its full scene as canonical JSON.
+    """Content hash of a case: 16 hex digits of the SHA-256 of the keys it sets off default.
 
-    ``scene`` may leave keys at their defaults: it is completed with
-    :func:`annulus.scenes.scene.load_scene` first, so equal scenes get equal ids.
+    ``scene`` is completed with :func:`annulus.scenes.scene.load_scene` first, so equal
+    scenes get equal ids however they are written.  Only the keys whose values differ from
+    :data:`ID_DEFAULTS` (for a key not listed there, from its current default) are hashed,
+    as canonical JSON: a key added to the scene with a default leaves every earlier id as it
+    was, and a changed default moves no scene to another folder.
     """
     full = load_scene(None, scene).to_dict()
-    text = json.dumps(full, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    defaults = load_scene(None, {}).to_dict()
+    return _hash({k: v for k, v in full.items() if v != ID_DEFAULTS.get(k, defaults[k])})
+
+
+def _hash(table: dict) -> str:
+    text = json.dumps(table, sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def migrate_case_folders(out: Path) -> dict[str, str]:
+    """Rename the case folders of ``out`` that carry an id of catalog schema 1 to their id now.
+
+    Schema 1 hashed every scene key (:func:`case_id` before ``ID_DEFAULTS``).  A folder is
+    renamed when its name is that hash of its run's ``params`` completed with today's scene
+    keys, and no folder has the new id yet; its catalog row takes the new id and folder.
+    :func:`run_sweep` calls this first, so a sweep made before the change is reused; a folder
+    whose catalog already has the current schema is left alone (nothing is read).
+
+    Returns
+    -------
+    dict
+        ``{old id: new id}`` of every folder renamed.
+    """
+    cases = Path(out) / "cases"
+    try:
+        schema = json.loads((Path(out) / "catalog.json").read_text())["schema"]
+    except (OSError, ValueError, KeyError, TypeError):
+        schema = None
+    if schema == CATALOG_SCHEMA or not cases.is_dir():
+        return {}
+    moved = {}
+    for folder in sorted(cases.iterdir()):
+        try:
+            record = json.loads((folder / "result.json").read_text())
+        except (OSError, ValueError):
+            continue  # not a run folder
+        try:
+            old = _hash(load_scene(None, record["params"]).to_dict())
+            new = case_id(record["params"])
+        except (TypeError, KeyError, ValueError):
+            continue  # not a scene of this code
+        if folder.name == old != new and not (cases / new).exists():
+            folder.rename(cases / new)
+            moved[old] = new
+    if moved:
+        rows = list(_previous_rows_of_catalog(Path(out)).values())
+        for row in rows:
+            if row["id"] in moved:
+                row["id"] = moved[row["id"]]
+                row["folder"] = str((cases / row["id"]).resolve())
+        write_catalog(rows, Path(out))
+    return moved
 
 
 def run_case(scene: dict, folder: str) -> dict:
@@ -379,9 +473,11 @@ def run_sweep(
 
     Notes
     -----
-    The catalog keeps every case the folder holds: rows of cases not in ``cases`` (an earlier
-    call with other cases, a case folder the catalog lost) are kept as they were, so a sweep
-    of a sub-list never drops rows.  The catalog is rewritten after every finished case.
+    Case folders named by the ids of catalog schema 1 are renamed first
+    (:func:`migrate_case_folders`).  The catalog keeps every case the folder holds: rows of
+    cases not in ``cases`` (an earlier call with other cases, a case folder the catalog lost)
+    are kept as they were, so a sweep of a sub-list never drops rows.  The catalog is
+    rewritten after every finished case.
     """
     out = Path(out)
     if workers < 1:
@@ -391,6 +487,7 @@ def run_sweep(
     if not cases:
         raise ValueError("the sweep has no cases")
     scenes = expand({"case": list(cases)})
+    migrate_case_folders(out)
     ids = [case_id(s) for s in scenes]
     folders = [(out / "cases" / i).resolve() for i in ids]
     rows = []
@@ -455,8 +552,8 @@ class _Catalog:
         write_catalog([merged[i] for i in self.order], self.out)
 
 
-def _previous_rows(out: Path) -> dict[str, dict]:
-    """Rows already in ``out``'s catalog, then rows for case folders it does not list."""
+def _previous_rows_of_catalog(out: Path) -> dict[str, dict]:
+    """The rows of ``out/catalog.json`` by id (none if it is missing or unreadable)."""
     rows = {}
     try:
         previous = json.loads((out / "catalog.json").read_text())["cases"]
@@ -465,6 +562,12 @@ def _previous_rows(out: Path) -> dict[str, dict]:
     for row in previous if isinstance(previous, list) else []:
         if isinstance(row, dict) and isinstance(row.get("id"), str):
             rows[row["id"]] = {c: row.get(c) for c in COLUMNS}
+    return rows
+
+
+def _previous_rows(out: Path) -> dict[str, dict]:
+    """Rows already in ``out``'s catalog, then rows for case folders it does not list."""
+    rows = _previous_rows_of_catalog(out)
     for folder in sorted((out / "cases").glob("*/")) if (out / "cases").is_dir() else []:
         if folder.name in rows:
             continue

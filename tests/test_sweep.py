@@ -5,6 +5,7 @@ escapes it, a killed worker, Ctrl-C) leaves its ``result.json`` and the catalog 
 with every accepted step kept; a sweep of a sub-list keeps the catalog's other rows.
 """
 
+import hashlib
 import json
 import math
 import os
@@ -13,13 +14,15 @@ import signal
 import subprocess
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 import pytest
 
 from annulus import sweep
 from annulus.cli import main
-from annulus.scenes.scene import Scene
+from annulus.scenes import scene as scene_module
+from annulus.scenes.scene import Scene, load_scene
 
 #: A tiny sector scene: about ten steps, a few seconds per case.
 SPEC = """
@@ -102,13 +105,89 @@ def test_the_documented_example_spec():
     assert all(c["sector"] == 1 and c["imperfection"] == "mode 8" for c in cases)
 
 
-def test_case_id_is_a_hash_of_the_full_scene():
+def test_case_id_is_a_hash_of_the_keys_off_default():
     full = Scene(w=0.5).to_dict()
     assert sweep.case_id({"w": 0.5}) == sweep.case_id(full) == sweep.case_id({**full, "w": 0.5})
     assert sweep.case_id({"w": 0.5, "t": 1e-3}) != sweep.case_id({"w": 0.5, "t": 2e-3})
     assert sweep.case_id({"t": 1e-3}) == sweep.case_id({"t": 0.001})  # canonical numbers
     assert sweep.case_id({"n_theta": 192}) == sweep.case_id({})  # 192 is the default
-    assert len(sweep.case_id({})) == 16
+    # The definition (docs/sweeps.md, "Case ids"): SHA-256 of the off-default keys as JSON.
+    assert sweep.case_id({}) == hashlib.sha256(b"{}").hexdigest()[:16]
+    assert sweep.case_id({"t": 1e-3, "w": 0.5}) == hashlib.sha256(
+        b'{"t":0.001,"w":0.5}').hexdigest()[:16]
+    # Keys a scene sets for itself are part of it: exact mode takes the Argyris element.
+    assert sweep.case_id({"kinematics": "exact"}) == hashlib.sha256(
+        b'{"bending":"argyris","kinematics":"exact"}').hexdigest()[:16]
+    assert set(sweep.ID_DEFAULTS) == set(sweep.SCENE_KEYS)
+
+
+#: One change from the default scene per kind of key (float, int, str, pair, None, bool), and
+#: combinations, each a different scene.
+DISTINCT = [{}, {"w": 0.5}, {"t": 1e-3}, {"w": 0.5, "t": 1e-3}, {"amplitude": 0.0},
+            {"seed": 1}, {"imperfection": "random"}, {"imperfection": "random", "seed": 1},
+            {"mode_band": [2, 30]}, {"n_theta": 96}, {"sector": 1, "imperfection": "mode 8"},
+            {"sector": 2, "imperfection": "mode 8"}, {"kinematics": "exact"},
+            {"inplane_inertia": True}, {"protocol": "dynamic"}, {"bending": "dkt"},
+            {"elements_per_wavelength": 8}]
+
+
+def test_distinct_cases_have_distinct_ids():
+    ids = [sweep.case_id(c) for c in DISTINCT]
+    assert len(set(ids)) == len(DISTINCT)
+    assert len({sweep.case_id(c) for c in sweep.expand(tomllib.loads(SPEC))}) == 3
+
+
+def test_ids_stay_when_the_scene_gains_a_defaulted_key(monkeypatch):
+    """A new Scene key at its default changes no id; a case that sets it off default moves."""
+    cases = DISTINCT + sweep.expand(tomllib.loads(SPEC))
+    before = [sweep.case_id(c) for c in cases]
+    to_dict = Scene.to_dict
+    monkeypatch.setattr(Scene, "to_dict", lambda self: {**to_dict(self), "new_key": 0.25})
+    assert [sweep.case_id(c) for c in cases] == before
+    # The new key off its default (0.25) is hashed: only those cases get new ids.
+    monkeypatch.setattr(Scene, "to_dict", lambda self: {
+        **to_dict(self), "new_key": 0.5 if self.w == 0.5 else 0.25})
+    after = [sweep.case_id(c) for c in cases]
+    moved = [load_scene(None, c).w == 0.5 for c in cases]
+    assert [a != b for a, b in zip(after, before, strict=True)] == moved and any(moved)
+    assert len(set(after)) == len(cases)
+
+
+def test_a_sweep_of_schema_1_is_renamed_and_reused(tmp_path):
+    """Folders named by the ids of catalog schema 1 (the hash of every scene key) get their
+    new ids, their catalog rows follow, and a rerun reuses them: no cluster, nothing run."""
+    case = sweep.expand(tomllib.loads(SPEC))[0]
+    full = json.dumps(load_scene(None, case).to_dict(), sort_keys=True, separators=(",", ":"))
+    old = hashlib.sha256(full.encode()).hexdigest()[:16]
+    folder = tmp_path / "cases" / old
+    folder.mkdir(parents=True)
+    record = {"status": "complete", "reason": "", "params": load_scene(None, case).to_dict(),
+              "steps": [], "timing": {"wall_s": 1.0}}
+    (folder / "result.json").write_text(json.dumps(record))
+    row = {**dict.fromkeys(sweep.COLUMNS), **case, "id": old, "status": "complete",
+           "folder": str(folder)}
+    (tmp_path / "catalog.json").write_text(json.dumps(
+        {"schema": "annulus.catalog/1", "columns": list(sweep.COLUMNS), "cases": [row]}))
+    new = sweep.case_id(case)
+    assert old != new
+    (row,) = sweep.run_sweep([case], tmp_path, scheduler="tcp://127.0.0.1:1")  # never reached
+    assert row["id"] == new and row["status"] == "complete" and row["wall_s"] == 1.0
+    assert not folder.exists() and (tmp_path / "cases" / new / "result.json").is_file()
+    catalog = json.loads((tmp_path / "catalog.json").read_text())
+    assert catalog["schema"] == sweep.CATALOG_SCHEMA
+    assert [(r["id"], r["folder"]) for r in catalog["cases"]] == [
+        (new, str((tmp_path / "cases" / new).resolve()))]
+    assert sweep.migrate_case_folders(tmp_path) == {}
+
+
+def test_a_changed_default_moves_no_scene(monkeypatch):
+    """Ids are relative to the frozen ID_DEFAULTS: the same full scene keeps its id when a
+    packaged default changes, and a scene that changes with the default gets the new one's."""
+    explicit, thin = sweep.case_id({"w": 0.5, "t": 2.67e-3}), sweep.case_id({"w": 0.5, "t": 1e-3})
+    table = scene_module.default_scene_table()
+    monkeypatch.setattr(scene_module, "default_scene_table", lambda: {**table, "t": 1e-3})
+    assert sweep.case_id({"w": 0.5, "t": 2.67e-3}) == explicit
+    assert sweep.case_id({"w": 0.5}) == thin
 
 
 @pytest.mark.parametrize(("text", "message"), [
