@@ -14,7 +14,7 @@ import pytest
 
 import model
 from annulus.cli import main
-from annulus.figures import FIGURES, QUICK, make_figure
+from annulus.figures import FIGURES, QUICK, figS5b, make_figure
 from annulus.figures.common import ModelOnSheet, flat_layout
 from annulus.figures.fig4b import SAMPLES, _fit
 
@@ -81,6 +81,28 @@ def test_best_rotation_recovers_a_known_rotation():
     fit = on_sheet.best_rotation(X[:, keep], z[keep] + 0.3)  # an offset is not a difference
     assert fit["phi"] == pytest.approx(0.1, abs=1e-3)
     assert fit["rms"] < 1e-3 * fit["rms_height"]
+
+
+@pytest.mark.parametrize("phi", [-0.02, -1e-3, 1e-3, 0.02])
+def test_best_rotation_near_zero_is_reported_near_zero(phi):
+    """A rotation just below zero is reported as such, not as 2 pi/m less a little: a best
+    rotation near the crest on the cut no longer flips between the wavelength's two ends."""
+    on_sheet = ModelOnSheet(0.2, 1.0, 12, resolution=6)
+    r, th = np.meshgrid(np.linspace(1.1, 1.8, 8), np.linspace(0, 2 * np.pi / 12, 40))
+    X = np.stack([(r * np.cos(th)).ravel(), (r * np.sin(th)).ravel()])
+    z, _ = on_sheet.heights(X, phi)
+    keep = np.isfinite(z)
+    assert on_sheet.best_rotation(X[:, keep], z[keep])["phi"] == pytest.approx(phi, abs=1e-3)
+
+
+def test_half_wave_offset_is_the_same_beside_the_crest_and_the_trough():
+    """SI Fig. 5b's extrema: the two tied elements, 1 degree before the crest on the cut
+    (theta = 35 deg of a 36-degree wavelength) and 1 degree before the trough (17 deg), give
+    one offset, as does any angle a half wavelength on."""
+    period = np.radians(36.0)
+    offsets = figS5b.half_wave_offset(np.radians([35.0, 17.0, -1.0, 71.0]), 0.0, period)
+    assert np.degrees(offsets) == pytest.approx([-1.0] * 4)
+    assert np.degrees(figS5b.half_wave_offset(np.radians(23.0), 0.0, period)) == pytest.approx(5)
 
 
 def test_slope_one_fit_of_exact_data():
@@ -181,11 +203,17 @@ def test_energies_and_ring_profile(quick):
 def test_model_over_simulation_and_mid_circle(quick):
     fig3 = _figure(quick, "3")
     assert fig3["covered"] > 0.9
-    assert 0 <= fig3["phi"] < 2 * np.pi / fig3["m"]
+    assert -np.pi / fig3["m"] <= fig3["phi"] < np.pi / fig3["m"]  # the rotation nearest zero
     assert fig3["rms"] < 0.5 * fig3["rms_height"]  # the model explains most of the height
     s5b = _figure(quick, "S5b")
     assert len(s5b["boundaries"]) == 4  # two triangles and two cones per wavelength
     assert len(s5b["hoop_strain"]) == 2 * len(s5b["height"])  # two elements per column
+    period = 2 * np.pi / s5b["m"]
+    assert -period / 2 <= s5b["rotation"]["phi"] < period / 2
+    # The strain repeats every half wavelength to round-off (measured 9e-13 of its range at
+    # quick, 1.5e-11 at full), so its extrema are read as offsets modulo half a wavelength.
+    assert s5b["half_wave_asymmetry"] < 1e-8
+    assert all(-period / 4 <= v < period / 4 for v in s5b["extrema"].values())
 
 
 def test_lame_extent_lies_between_the_predictions(quick):

@@ -20,7 +20,7 @@ import numpy as np
 import model
 
 from .. import io
-from ..scenes import ONE_PERCENT_RESOLUTION, InnerLame, Scene
+from ..scenes import ONE_PERCENT_RESOLUTION, InnerLame, discretize, load_scene
 from ..scenes.symmetry import rotate_copies
 
 
@@ -104,9 +104,15 @@ def run_cases(cases: list[dict], out: Path, workers: int = 2,
 
 
 def final_state(record: dict) -> tuple[InnerLame, np.ndarray]:
-    """The discretized scene and final state vector of a completed run."""
-    setup = InnerLame(Scene(**{k: tuple(v) if k == "mode_band" else v
-                               for k, v in record["params"].items()}))
+    """The discretized scene and final state vector of a completed run.
+
+    The scene is rebuilt from the run's ``params`` by :func:`annulus.scenes.discretize`, the
+    function ``annulus run`` built it with: an
+    :class:`~annulus.scenes.exact_sheet.ExactInnerLame` for ``kinematics = "exact"`` (its
+    state holds the three displacement components in Argyris), an
+    :class:`~annulus.scenes.inner_lame.InnerLame` otherwise.
+    """
+    setup = discretize(load_scene(None, record["params"]))
     with np.load(Path(record["folder"]) / "final.npz") as data:
         return setup, data["x"]
 
@@ -135,6 +141,12 @@ def line_fit(x: np.ndarray, y: np.ndarray) -> dict:
 def degrees(rad: float) -> float:
     """Radians to degrees (for tables and plots only)."""
     return float(np.degrees(rad))
+
+
+def fixed(value: float, digits: int = 4) -> str:
+    """``value`` with ``digits`` decimals, without the sign of a value that rounds to zero."""
+    text = f"{value:.{digits}f}"
+    return text.lstrip("-") if float(text) == 0.0 else text
 
 
 def row(quantity: str, paper, ours, note: str) -> dict:
@@ -265,6 +277,10 @@ class ModelOnSheet:
 
         Both height fields are taken relative to their mean over the compared points (the
         sheet's rim may slide along the cylinder axis; the model's height origin is its own).
+        ``phi`` is returned as the rotation nearest zero, in ``[-π/m, π/m)``: a ``mode m``
+        imperfection puts a crest at θ = 0 where the unrotated model has one, so the best
+        rotation lies close to zero and, reported in ``[0, 2π/m)``, would land at either
+        end of the wavelength (0 or 2π/m, the same rotation) from one mesh or run to another.
         """
         from scipy.optimize import minimize_scalar
 
@@ -282,5 +298,6 @@ class ModelOnSheet:
         best = minimize_scalar(rms, bounds=(grid[k] - step, grid[k] + step), method="bounded")
         zm, _ = self.heights(X, best.x)
         ok = np.isfinite(zm)
-        return {"phi": float(best.x % period), "rms": float(best.fun),
+        phi = (best.x + period / 2) % period - period / 2
+        return {"phi": float(phi), "rms": float(best.fun),
                 "covered": float(ok.mean()), "rms_height": float(np.std(z[ok]))}

@@ -19,6 +19,7 @@ from .common import (
     ModelOnSheet,
     Size,
     final_state,
+    fixed,
     full_annulus,
     pyplot,
     row,
@@ -82,7 +83,7 @@ def make(out: Path, size: Size) -> dict:
            title=f"top view: colour where the model is above (RMS {fit['rms']:.2e})")
     fig.tight_layout()
     comparison = [
-        row("rotation only", "azimuthal rotation is the only freedom", f"{fit['phi']:.4f} rad",
+        row("rotation only", "azimuthal rotation is the only freedom", f"{fixed(fit['phi'])} rad",
             "plus the two mean heights (the rim slides axially)"),
         row("RMS height difference after the best rotation", "not given", fit["rms"],
             f"RMS height of the sheet {fit['rms_height']:.3g}; model covers "

@@ -14,11 +14,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..observe.measurements import deformed_points, element_rings
+from ..observe.measurements import deformed_points, element_rings, strain_field
 from .common import (
     ModelOnSheet,
     Size,
     final_state,
+    fixed,
     pyplot,
     row,
     run_cases,
@@ -30,14 +31,31 @@ W, T, M = 0.33, 1.33e-3, 10
 
 
 def element_hoop_strain(setup, x: np.ndarray) -> np.ndarray:
-    """Area-weighted mean FvK hoop strain of every element."""
-    eps = setup.problem.fields(x).eps
-    dx = setup.space.bending_basis.dx
+    """Area-weighted mean hoop strain of every element: FvK's, or Green's in exact mode.
+
+    The strain the energy sees (:func:`annulus.observe.measurements.strain_field`).
+    """
+    eps, dx = strain_field(setup, x)
     centroid = setup.mesh.p[:, setup.mesh.t].mean(axis=1)
     theta = np.arctan2(centroid[1], centroid[0])
     e = np.array([-np.sin(theta), np.cos(theta)])
     hoop = np.einsum("ie,ije...,je->e...", e, eps, e)
     return (hoop * dx).sum(axis=1) / dx.sum(axis=1)
+
+
+def half_wave_offset(theta: np.ndarray | float, crest: float, period: float) -> np.ndarray:
+    """Signed angle from ``theta`` back to the nearest height crest or trough, in
+    ``[-period/4, period/4)``: the offset from ``crest`` modulo half a wavelength.
+
+    The strain of a ``mode m`` sample repeats every half wavelength (FvK's and the Green
+    strain do not change when the sheet is reflected through its plane, and the rotation by
+    half a wavelength with that reflection maps the imperfection, the mesh and so the state
+    onto themselves), so each strain extremum occurs twice, beside the crest and beside the
+    trough, with values equal to round-off.  Which of the two ``argmax`` picks changes from
+    run to run; the offset from the nearest crest or trough does not.
+    """
+    half = period / 2
+    return (np.asarray(theta) - crest + half / 2) % half - half / 2
 
 
 def cases(size: Size) -> list[dict]:
@@ -95,19 +113,27 @@ def make(out: Path, size: Size) -> dict:
     fig.tight_layout()
     # Element-to-element oscillation: the paper sees a period of two elements near crests.
     zigzag = float(np.abs(np.diff(hoop, 2)).max() / max(np.ptp(hoop), 1e-300))
+    period = 2 * np.pi / M
+    crest = theta_nodes[np.argmax(P[2])]
+    extrema = {key: float(half_wave_offset(theta_el[k], crest, period))
+               for key, k in (("max", np.argmax(hoop)), ("min", np.argmin(hoop)))}
+    # How exactly the strain repeats every half wavelength (the two element halves of the
+    # sorted ring): the symmetry half_wave_offset relies on.
+    halves = hoop.reshape(2, -1)
+    asymmetry = float(np.abs(halves[0] - halves[1]).max() / max(np.ptp(hoop), 1e-300))
     comparison = [
         row("mean FvK hoop strain on the mid circle", "compressive, bending-strain sized",
             float(hoop.mean()), "area weights equal within the ring"),
-        row("strain extrema", "at peaks and troughs",
-            f"max at θ = {np.degrees(theta_el[np.argmax(hoop)]):.1f}°, min at "
-            f"{np.degrees(theta_el[np.argmin(hoop)]):.1f}°",
-            f"height crest at {np.degrees(theta_nodes[np.argmax(P[2])]):.1f}°, trough at "
-            f"{np.degrees(theta_nodes[np.argmin(P[2])]):.1f}°"),
+        row("strain extrema (offset from the nearest height crest or trough)",
+            "at peaks and troughs",
+            f"max {np.degrees(extrema['max']):+.1f}°, min {np.degrees(extrema['min']):+.1f}°",
+            f"wavelength {np.degrees(period):.0f}°; the strain repeats every half wavelength "
+            f"(to {asymmetry:.1e} of its range), so each extremum is beside both"),
         row("two-element oscillation (max |second difference| / range)", "strong near extrema",
             zigzag, "Morley + P3 membrane; the paper's S4R shells oscillate"),
         row("cone-triangle boundaries per wavelength", "4 (two triangles, two cones; two drawn)",
             len(boundaries),
-            f"model rotated by {fit['phi']:.4f} rad (RMS height difference {fit['rms']:.2e})"),
+            f"model rotated by {fixed(fit['phi'])} rad (RMS height difference {fit['rms']:.2e})"),
         row("mean bond-length strain", "not given", float(bond.mean()),
             "3-D length change of the mid node ring, for comparison with the FvK mean"),
     ]
@@ -116,6 +142,8 @@ def make(out: Path, size: Size) -> dict:
             "theta_element": theta_el.tolist(), "hoop_strain": hoop.tolist(),
             "theta_bond": theta_bond.tolist(), "bond_strain": bond.tolist(),
             "theta_node": theta_nodes.tolist(), "height": P[2].tolist(),
-            "boundaries": boundaries, "rotation": fit, "folder": record["folder"]}
+            "boundaries": boundaries, "rotation": fit, "extrema": extrema,
+            "half_wave_asymmetry": asymmetry,
+            "folder": record["folder"]}
     return write_outputs(out, "S5b", "hoop strain around the mid circle", fig, data,
                          comparison, size)
