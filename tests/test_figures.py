@@ -16,7 +16,8 @@ import model
 from annulus.cli import main
 from annulus.figures import FIGURES, QUICK, figS5b, make_figure
 from annulus.figures.common import ModelOnSheet, flat_layout
-from annulus.figures.fig4b import SAMPLES, _fit
+from annulus.figures.fig4b import SAMPLES, _fit, chord_strain, polyline_curvature
+from annulus.observe.observables import material_length_strain
 
 
 @pytest.fixture(scope="module")
@@ -105,6 +106,31 @@ def test_half_wave_offset_is_the_same_beside_the_crest_and_the_trough():
     assert np.degrees(figS5b.half_wave_offset(np.radians(23.0), 0.0, period)) == pytest.approx(5)
 
 
+def _wavy_ring(n: int, m: int = 25, radius: float = 2.0, height: float = 0.1) -> np.ndarray:
+    theta = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    return np.stack([radius * np.cos(theta), radius * np.sin(theta),
+                     height * np.cos(m * theta)])
+
+
+def test_chord_strain_is_the_curvature_part_of_the_bond_measure():
+    circle = _wavy_ring(200, height=0.0)
+    # A dilated circle: every bond strain is the material strain, nothing is curvature.
+    assert chord_strain(circle, 0.9 * circle) == pytest.approx(0.0, abs=1e-15)
+    assert material_length_strain(circle, 0.9 * circle) == pytest.approx(-0.1, rel=1e-12)
+    assert polyline_curvature(circle) == pytest.approx(np.full(200, 0.5), rel=1e-12)
+    # A wavy ring drawn on the cylinder r = 2: its length from 200 000 nodes; the node
+    # measure falls short of it by the chord error, which chord_strain estimates to leading
+    # order (measured: 64 % of it at 8 nodes per wavelength, 81 % at 16, 88 % at 32).
+    fine = _wavy_ring(200_000)
+    length = np.linalg.norm(np.roll(fine, -1, axis=1) - fine, axis=0).sum()
+    shares = []
+    for n in (400, 800):
+        ring, flat = _wavy_ring(n), _wavy_ring(n, height=0.0)
+        error = material_length_strain(flat, ring) - (length / (4 * np.pi) - 1)
+        shares.append(chord_strain(flat, ring) / error)
+    assert 0.75 < shares[0] < shares[1] < 1.0
+
+
 def test_slope_one_fit_of_exact_data():
     x = np.geomspace(1e-6, 1e-4, 6)
     fit = _fit(x, 0.24 * x)
@@ -125,6 +151,8 @@ def test_residual_strain(quick):
         # Fig. 4b): about (1/2)(Delta/(1+w))^2, stretched, never the paper's 1e-5 compression.
         dropped = 0.5 * (s["delta"] / (1 + s["w"])) ** 2
         assert s["sign_bond"] > 0 and 1 / 3 < s["y"] / dropped < 3
+        # The wrinkled ring is curved beyond its circle, so its chords fall short of its arcs.
+        assert s["kappa_sq"] > 0 and s["chord"] < 0 and s["chord_at_paper"] < 0
     for key, fit in (("y", fig4b["fit"]), ("y_fvk", fig4b["fit_fvk"])):
         x, y = np.log([s["x"] for s in samples]), np.log([s[key] for s in samples])
         assert fit["slope"] == pytest.approx(np.polyfit(x, y, 1)[0], rel=1e-10)

@@ -6,7 +6,9 @@ sample imposes its m (listed in :data:`SAMPLES`, chosen so m grows as t falls, l
 spontaneous one).  Two strain measures are reported: the FvK hoop strain of the outermost
 element ring (what the FvK energy sees) and the 3-D bond-length change of the node ring just
 inside the rim, which is the paper's measure ("change in azimuthal bond lengths along a
-material circle slightly inside r = 1 + w").
+material circle slightly inside r = 1 + w").  Each sample also reports the curvature part
+of that bond measure (:func:`ring_measures`): the chord-versus-arc shortening its ring shows
+with no strain at all, on our mesh and at the paper's node spacing (docs/figures.md, Fig. 4b).
 """
 
 from __future__ import annotations
@@ -15,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .common import Size, line_fit, pyplot, row, run_cases, sample_scene, write_outputs
+from ..observe.measurements import deformed_points
+from .common import Size, final_state, line_fit, pyplot, row, run_cases, sample_scene, write_outputs
 
 #: (w, t, m); the first six are the ``--quick`` set; the slowest (thin and wide) come last.
 #: They include the samples of Fig. 4a (0.33, 2.67e-4, 25), 4c's profiles (1, 6.67e-4, 25)
@@ -29,11 +32,81 @@ SAMPLES = (
     (1.0, 2.67e-4, 35), (1.67, 6.67e-4, 28), (1.67, 1.33e-4, 35),
 )
 PAPER_PREFACTOR = 0.24
+#: The paper's largest element size, "≈ 0.01" (SI, FEM details: its coarsest mesh, w = 1.67,
+#: 1400 elements around a circle): the node spacing of its bond-length measure at most.
+PAPER_SPACING = 0.01
 
 
 def cases(size: Size) -> list[dict]:
     """The scenes of the first ``size.samples`` samples."""
     return [sample_scene(w, t, m, size) for w, t, m in SAMPLES[: size.samples]]
+
+
+def polyline_curvature(points: np.ndarray) -> np.ndarray:
+    """Curvature at every node of a closed polyline ``(3, n)``: that of the circle through the
+    node and its two neighbours, ``4 area / (a b c)``."""
+    before, after = np.roll(points, 1, axis=1), np.roll(points, -1, axis=1)
+    a = np.linalg.norm(points - before, axis=0)
+    b = np.linalg.norm(after - points, axis=0)
+    c = np.linalg.norm(after - before, axis=0)
+    twice_area = np.linalg.norm(np.cross(points - before, after - points, axis=0), axis=0)
+    return 2.0 * twice_area / (a * b * c)
+
+
+def chord_strain(reference: np.ndarray, deformed: np.ndarray) -> float:
+    r"""The mean bond strain a closed node ring shows from its curvature alone.
+
+    A bond of chord ``c`` on a curve of curvature ``κ`` spans the arc
+    ``c (1 + κ² c²/24 + ...)``, so the bond-length measure of
+    :func:`annulus.observe.observables.material_length_strain` reads, for a ring whose
+    material length is unchanged, ``-(κ² c² - κ₀² c₀²)/24`` per bond (deformed against
+    reference chord and curvature, each bond at the mean curvature of its two nodes),
+    averaged over the bonds as that measure averages them:
+
+    .. math:: \epsilon_{\rm chord} = -\frac1{24n}\sum_i
+              \left(\bar\kappa_i^2 c_i^2 - \bar\kappa_{0,i}^2 c_{0,i}^2\right).
+
+    The bond-length measure of a ring is then its material hoop strain plus this.
+
+    Parameters
+    ----------
+    reference, deformed : ndarray, shape (3, n)
+        Node positions of the closed ring, in order.
+
+    Returns
+    -------
+    float
+    """
+    def term(points: np.ndarray) -> np.ndarray:
+        kappa = polyline_curvature(points)
+        chord = np.linalg.norm(np.roll(points, -1, axis=1) - points, axis=0)
+        return (0.5 * (kappa + np.roll(kappa, -1))) ** 2 * chord**2
+
+    return float(-np.mean(term(deformed) - term(reference)) / 24.0)
+
+
+def ring_measures(record: dict) -> dict:
+    """The curvature part of the bond-length measure on the node ring just inside the rim.
+
+    Returns
+    -------
+    dict
+        ``chord``: :func:`chord_strain` of the ring (the part of ``bond_strain_theta_outer``
+        that is the ring's curvature, not strain); ``kappa_sq``: the ring's mean squared
+        curvature over the bonds less the reference circle's ``1/r²``; ``chord_at_paper``:
+        ``-kappa_sq h²/24`` at the paper's node spacing ``h =`` :data:`PAPER_SPACING`, the
+        curvature part the paper's measure would carry on this ring (a lower bound when the
+        mesh rounds the crests, which lowers ``kappa_sq``).
+    """
+    setup, x = final_state(record)
+    j = setup.scene.n_r - 1
+    flat = np.vstack([setup.mesh.p, np.zeros(setup.mesh.p.shape[1])])
+    reference, ring = setup.full_ring(flat, j), setup.full_ring(deformed_points(setup, x), j)
+    kappa = polyline_curvature(ring)
+    radius = float(np.hypot(*reference[:2, 0]))
+    kappa_sq = float(np.mean((0.5 * (kappa + np.roll(kappa, -1))) ** 2) - radius**-2)
+    return {"chord": chord_strain(reference, ring), "kappa_sq": kappa_sq,
+            "chord_at_paper": -kappa_sq * PAPER_SPACING**2 / 24}
 
 
 def _fit(x: np.ndarray, y: np.ndarray) -> dict:
@@ -61,7 +134,7 @@ def make(out: Path, size: Size) -> dict:
                         "y_fvk": abs(last["strain_theta_outer"]),
                         "sign_bond": float(np.sign(last["bond_strain_theta_outer"])),
                         "sign_fvk": float(np.sign(last["strain_theta_outer"])),
-                        "folder": record["folder"]})
+                        **ring_measures(record), "folder": record["folder"]})
     x = np.array([s["x"] for s in samples])
     fits = {"bond": _fit(x, np.array([s["y"] for s in samples])),
             "fvk": _fit(x, np.array([s["y_fvk"] for s in samples]))}
@@ -102,6 +175,12 @@ def make(out: Path, size: Size) -> dict:
             f"ratio to the paper {fvk['prefactor'] / PAPER_PREFACTOR:.2f}; m imposed, "
             "one-wavelength sector"),
         row("samples", "not stated", len(samples), "paper's (t, w) grid, m in 7..35"),
+        row(f"curvature part of a bond-length measure at node spacing {PAPER_SPACING:g}",
+            "not given (its largest element ≈ 0.01)",
+            f"{min(s['chord_at_paper'] for s in samples):.2g} to "
+            f"{max(s['chord_at_paper'] for s in samples):.2g}",
+            "−⟨κ²⟩h²/24 of the ring just inside the rim (chord shorter than arc): what the "
+            "paper's node measure reads on a ring curved like ours with no strain at all"),
     ]
     data = {"samples": samples, "fit": fits["bond"], "fit_fvk": fits["fvk"],
             "paper_measure": "bond", "y": "|bond-length hoop strain|, y_fvk: |FvK hoop strain|"}
