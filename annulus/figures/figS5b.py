@@ -44,8 +44,8 @@ def element_hoop_strain(setup, x: np.ndarray) -> np.ndarray:
 
 
 def half_wave_offset(theta: np.ndarray | float, crest: float, period: float) -> np.ndarray:
-    """Signed angle from ``theta`` back to the nearest height crest or trough, in
-    ``[-period/4, period/4)``: the offset from ``crest`` modulo half a wavelength.
+    """Signed angle of ``theta`` past the nearest height crest or trough, in
+    ``[-period/4, period/4)``: its offset from ``crest`` modulo half a wavelength.
 
     The strain of a ``mode m`` sample repeats every half wavelength (FvK's and the Green
     strain do not change when the sheet is reflected through its plane, and the rotation by
