@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from annulus.figures import fig4a, figS5b
+from annulus.figures import fig4a, fig4b, figS5b
 from annulus.figures.common import ModelOnSheet, final_state, full_annulus, run_cases
 from annulus.observe.measurements import deformed_points, element_rings, measure
 from annulus.scenes import ExactInnerLame
@@ -71,6 +71,9 @@ def test_figure_measurements_of_an_exact_state(exact_run):
         last["strain_theta_outer"], rel=1e-10)
     # Fig. 4a's slope term: the rim is drawn in, radial lines tilt, the projection shortens.
     assert fig4a.radial_slope_strain(record) < 0.0
+    # Fig. 4b's ring: curved beyond its circle, so its chords fall short of its arcs.
+    ring = fig4b.ring_measures(record)
+    assert ring["kappa_sq"] > 0 and ring["chord"] < 0 and ring["chord_at_paper"] < 0
     # Fig. 3's overlay and Fig. 4c's top views read heights and the full annulus.
     points = deformed_points(setup, x)
     full, triangles = full_annulus(setup, points)
