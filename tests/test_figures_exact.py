@@ -13,9 +13,10 @@ import numpy as np
 import pytest
 
 from annulus.figures import fig4a, fig4b, figS5b
-from annulus.figures.common import ModelOnSheet, final_state, full_annulus, run_cases
+from annulus.figures.common import ModelOnSheet, final_state, run_cases
 from annulus.observe.measurements import deformed_points, element_rings, measure
 from annulus.scenes import ExactInnerLame
+from annulus.simulation import full_annulus
 
 #: A coarse exact sector (3 x 6 elements): 4 accepted steps to Delta = 0.01, about 6 CPU s.
 TINY = {"kinematics": "exact", "w": 0.5, "t": 5e-3, "imperfection": "mode 6", "amplitude": 2.0,

@@ -21,7 +21,6 @@ import model
 
 from .. import io
 from ..scenes import ONE_PERCENT_RESOLUTION, InnerLame, discretize, load_scene
-from ..scenes.symmetry import rotate_copies
 
 
 class FigureError(RuntimeError):
@@ -115,14 +114,6 @@ def final_state(record: dict) -> tuple[InnerLame, np.ndarray]:
     setup = discretize(load_scene(None, record["params"]))
     with np.load(Path(record["folder"]) / "final.npz") as data:
         return setup, data["x"]
-
-
-def full_annulus(setup: InnerLame, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """A sector's nodal field ``(k, n)`` and triangles completed to the full annulus by rotation."""
-    n = points.shape[1]
-    full = rotate_copies(points, setup.copies)
-    triangles = np.hstack([setup.mesh.t + k * n for k in range(setup.copies)])
-    return full, triangles
 
 
 def line_fit(x: np.ndarray, y: np.ndarray) -> dict:

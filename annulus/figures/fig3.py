@@ -15,12 +15,12 @@ from pathlib import Path
 import numpy as np
 
 from ..observe.measurements import deformed_points
+from ..simulation import full_annulus
 from .common import (
     ModelOnSheet,
     Size,
     final_state,
     fixed,
-    full_annulus,
     pyplot,
     row,
     run_cases,

@@ -17,8 +17,9 @@ import numpy as np
 import model
 
 from ..observe.measurements import deformed_points
+from ..simulation import full_annulus
 from . import fig4b
-from .common import Size, degrees, final_state, full_annulus, pyplot, row, run_cases, write_outputs
+from .common import Size, degrees, final_state, pyplot, row, run_cases, write_outputs
 
 MARKERS = {0.33: "o", 0.67: "s", 1.0: "D", 1.67: "^"}
 EXAMPLES = ((1.0, 25), (0.33, 7))
