@@ -199,3 +199,37 @@ def test_relax_lowers_the_energy_over_the_in_plane_block(small):
     dy = np.zeros(constraint.T.shape[1])
     dy[columns] = eta
     assert problem.energy(x + constraint.T @ dy) < 0.5 * problem.energy(x)
+
+
+def test_relax_assembles_the_in_plane_block_of_the_full_tangent(small):
+    """relax assembles only the (u_x, u_y) block (hessian_inplane, its own pattern): it is
+    the full residual's and tangent's in-plane part, and the relaxed state is stationary
+    over that block whatever order relax lists its unknowns in."""
+    from annulus.engine.constraints import Constraints
+
+    space, problem = small
+    rng = np.random.default_rng(4)
+    x = 0.01 * rng.standard_normal(space.size)
+    v = problem.fields(x).v
+    H = density.hessian(v, problem._params)
+    # a separate common-subexpression elimination: equal to round-off, not bitwise
+    assert np.abs(density.hessian_inplane(v, problem._params) - H[:10, :10]).max() <= (
+        1e-13 * np.abs(H[:10, :10]).max())
+    n = 2 * space.n
+    R, K = problem.linearize(x)
+    K_b = problem._tangent(v, components=2)
+    assert abs(K_b - K[:n, :n]).max() <= 1e-14 * abs(K).max()
+    assert np.abs(problem._residual(v, components=2) - R[:n]).max() <= 1e-14 * np.abs(R).max()
+    edge = space.edge_dofs(space.mesh.facets_satisfying(lambda p: np.isclose(p[0], 0.0)))
+    constraint = Constraints(space.size).fix(np.concatenate([space.dofs(c, edge) for c in "xyz"]),
+                                             0.0).build()
+    x = constraint.expand(constraint.restrict(x))
+    problem.relax_steps = 20
+    try:
+        columns, eta = problem.relax(x, constraint)
+    finally:
+        problem.relax_steps = 3
+    y = constraint.restrict(x)
+    y[columns] += eta
+    r = constraint.reduce(problem.residual(constraint.expand(y)))
+    assert np.abs(r[columns]).max() < 1e-9 * np.abs(constraint.reduce(R)).max()

@@ -175,3 +175,53 @@ def test_clamped_rim_holds_the_deflection_at_the_reference():
     theta = np.arctan2(*setup.mesh.p[::-1, setup.rim_nodes])
     u_x = setup.space.split(x)[0, basis.nodal_dofs[VALUE, setup.rim_nodes]]
     assert np.abs(u_x + 0.002 * np.cos(theta)).max() < 1e-15
+
+
+def test_slope_warning_names_the_limit_of_each_kinematics():
+    """FvK runs are told of FvK's small-slope range; exact runs, which have none, only of the
+    paper's range."""
+    from annulus.observe import validity
+
+    steep = [{"delta": 0.3, "m": 12, "alpha_in": validity.MAX_SLOPE + 0.01,
+              "energy": {"bending_outer": 1.0, "stretching_outer": 0.0}}]
+    fvk = validity.warnings(load_scene(None, {}), steep)
+    exact = validity.warnings(load_scene(None, {"kinematics": "exact"}), steep)
+    assert len(fvk) == len(exact) == 1
+    assert "FvK's moderate-rotation range" in fvk[0]
+    assert "FvK" not in exact[0] and "exact kinematics has no small-slope error" in exact[0]
+    assert f"{validity.MAX_SLOPE + 0.01:.3f} rad" in exact[0]
+    shallow = [{**steep[0], "alpha_in": validity.MAX_SLOPE}]
+    assert validity.warnings(load_scene(None, {"kinematics": "exact"}), shallow) == []
+
+
+def test_interrupted_exact_run_resumes_to_the_uninterrupted_result(tmp_path):
+    """Ctrl-C after the second accepted step, then ``annulus run --resume``: the same steps,
+    energies and final state as one uninterrupted run (to round-off)."""
+    from annulus.simulation import run_scene
+
+    scene = load_scene(None, {**SMALL, "sector": 1, "delta_max": 0.01, "first_step": 0.002,
+                              "max_step": 0.005})
+    reference = run_scene(scene, tmp_path / "reference")
+    assert reference["status"] == "complete" and len(reference["steps"]) >= 4
+
+    def stop_after_two(step, measured, seen=[]):  # noqa: B006 (counts the calls)
+        seen.append(step)
+        if len(seen) == 2:
+            raise KeyboardInterrupt
+
+    folder = tmp_path / "interrupted"
+    with pytest.raises(KeyboardInterrupt):
+        run_scene(scene, folder, progress=stop_after_two)
+    partial = json.loads((folder / "result.json").read_text())
+    assert partial["status"] == "interrupted" and len(partial["steps"]) == 2
+    assert main(["run", "--resume", str(folder), "--quiet"]) == 0
+    done = json.loads((folder / "result.json").read_text())
+    assert done["status"] == "complete" and done["params"]["kinematics"] == "exact"
+    assert [s["delta"] for s in done["steps"]] == [s["delta"] for s in reference["steps"]]
+    for a, b in zip(done["steps"], reference["steps"], strict=True):
+        assert a["newton_iterations"] == b["newton_iterations"]
+        assert a["energy_total"] == pytest.approx(b["energy_total"], rel=1e-12)
+        assert a["alpha_in"] == pytest.approx(b["alpha_in"], rel=1e-12)
+    with (np.load(folder / "final.npz") as resumed,
+          np.load(tmp_path / "reference" / "final.npz") as uninterrupted):
+        assert np.allclose(resumed["x"], uninterrupted["x"], rtol=1e-12, atol=1e-15)

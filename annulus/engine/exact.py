@@ -27,10 +27,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.sparse.csgraph import reverse_cuthill_mckee
 from skfem import Basis, ElementTriArgyris, MeshTri
 
 from . import _exact_density as density
-from .constraints import AffineConstraint
+from .constraints import AffineConstraint, Reduction
 from .linalg import factorize
 from .material import Material
 
@@ -213,22 +214,19 @@ class ExactProblem:
         D *= space.scale[self._dofs][:, None, :, None]
         self._D = D
         self._dx = basis.dx
+        # The right-hand basis factor of the tangent, weighted by dx once (it depends on the
+        # mesh only): Dw[e, (q, t), l] = dx[e, q] D[e, q, l, t].
+        self._Dw = (D * basis.dx[:, :, None, None]).transpose(0, 1, 3, 2).reshape(
+            nelems, nqp * 5, basis.Nbfun)
         identity = np.zeros((15, 1, 1))
         identity[0] = identity[6] = 1.0
         self._identity = identity
         global_dofs = (np.arange(3)[:, None, None] * space.n + self._dofs[None]).transpose(1, 0, 2)
-        self._local = global_dofs.reshape(nelems, 3 * basis.Nbfun)
-        # The CSR pattern is fixed: cache it and, for every local entry, its slot in ``data``,
-        # so that assembly is one bincount (as annulus.engine.assembly does for FvK).
-        nl, n = self._local.shape[1], space.size
-        rows = np.repeat(self._local, nl, axis=1).ravel()
-        cols = np.tile(self._local, (1, nl)).ravel()
-        pattern = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n))
-        pattern.sort_indices()
-        self._indptr, self._indices = pattern.indptr, pattern.indices
-        row_of = np.repeat(np.arange(n, dtype=np.int64), np.diff(pattern.indptr))
-        keys = row_of * n + pattern.indices
-        self._slots = np.searchsorted(keys, rows.astype(np.int64) * n + cols)
+        # Patterns of the full tangent and of its in-plane block (components x, y), which
+        # relax assembles alone.
+        self._patterns = {c: _Pattern(global_dofs[:, :c].reshape(nelems, c * basis.Nbfun),
+                                      c * space.n) for c in (2, 3)}
+        self._relax_map: tuple | None = None
         m = material
         if w0 is None:
             g0 = (np.ones((nelems, nqp)), np.zeros((nelems, nqp)), np.ones((nelems, nqp)))
@@ -276,7 +274,10 @@ class ExactProblem:
 
     def energy(self, x: np.ndarray) -> float:
         """Total energy ``stretching + bending`` (J)."""
-        stretching, bending = self._densities(self.fields(x))
+        return self._energy(self.fields(x))
+
+    def _energy(self, f: ExactFields) -> float:
+        stretching, bending = self._densities(f)
         return float(np.sum((stretching + bending) * self._dx))
 
     def residual(self, x: np.ndarray) -> np.ndarray:
@@ -310,47 +311,119 @@ class ExactProblem:
         columns, eta : ndarray
             Reduced unknowns of the in-plane block and their increment (possibly zero).
         """
-        try:
-            columns = constraint.columns_of(slice(0, 2 * self.space.n))
-        except ValueError:  # a tie couples u_z to the in-plane block: no such block to relax
-            return np.empty(0, dtype=np.int64), np.empty(0)
-        T_b = constraint.T[:, columns]
+        T_b, columns, reduction = self._inplane_reduction(constraint)
+        if T_b is None:  # a tie couples u_z to the in-plane block: no such block to relax
+            return columns, np.empty(0)
+        inplane = slice(0, 2 * self.space.n)
         eta = np.zeros(columns.size)
-        energy = self.energy(x)
+        # The fields of each accepted trial serve its energy and the next linearization.
+        f = self.fields(x)
+        energy = self._energy(f)
         for _ in range(self.relax_steps):
-            R, K = self.linearize(x)
-            r = T_b.T @ R
-            factor = factorize((T_b.T @ K @ T_b).tocsr(), inertia=False)
+            v = f.v
+            r = T_b.T @ self._residual(v, components=2)
+            factor = factorize(reduction(self._tangent(v, components=2)), inertia=False)
             if factor is None:
                 break
             d = factor.solve(-r)
             decrement = -float(r @ d)
             if not decrement > 1e-14 * abs(energy):
                 break
+            move = T_b @ d
             for step in 0.5 ** np.arange(12):
-                trial = x + step * (T_b @ d)
-                energy_trial = self.energy(trial)
+                trial = x.copy()
+                trial[inplane] += step * move
+                f_trial = self.fields(trial)
+                energy_trial = self._energy(f_trial)
                 if energy_trial < energy:
                     break
             else:
                 break
-            x, energy, eta = trial, energy_trial, eta + step * d
+            x, f, energy, eta = trial, f_trial, energy_trial, eta + step * d
         return columns, eta
 
-    def _residual(self, v: np.ndarray) -> np.ndarray:
-        g = density.gradient(v, self._params).reshape(3, 5, *self._dx.shape) * self._dx
-        local = np.einsum("iseq,eqjs->eij", g, self._D)
-        return np.bincount(self._local.ravel(), local.ravel(), minlength=self.space.size)
+    def _inplane_reduction(self, constraint: AffineConstraint):
+        """``(T_b, columns, reduction)`` of the in-plane block for :meth:`relax`, cached per ``T``.
 
-    def _tangent(self, v: np.ndarray) -> sp.csr_matrix:
-        H = density.hessian(v, self._params).reshape(3, 5, 3, 5, *self._dx.shape) * self._dx
+        ``T_b`` is ``T`` restricted to the in-plane rows and to the reduced unknowns
+        ``columns`` acting only on them; ``reduction`` maps the in-plane tangent onto
+        ``T_b^T K T_b`` (:class:`annulus.engine.constraints.Reduction`).  ``T_b`` is None
+        when a tie couples ``u_z`` to the in-plane block.
+        """
+        if self._relax_map is not None and self._relax_map[0] == constraint.key:
+            return self._relax_map[1:]
+        n = 2 * self.space.n
+        try:
+            columns = constraint.columns_of(slice(0, n))
+        except ValueError:
+            entry = (None, np.empty(0, dtype=np.int64), None)
+        else:
+            T_b = sp.csr_matrix(constraint.T[:n][:, columns])
+            pattern = self._patterns[2]
+            K = sp.csr_matrix((np.ones(pattern.indices.size), pattern.indices, pattern.indptr),
+                              shape=(n, n))
+            # SuperLU's minimum degree ordering fills less when it starts from a banded
+            # order of the unknowns: reverse Cuthill-McKee of the block's pattern, measured
+            # in docs/exact.md (Cost).  The order of ``columns`` is free (relax's caller adds
+            # ``eta`` at ``columns``), so the unknowns are simply listed in that order.
+            order = reverse_cuthill_mckee(
+                sp.csr_matrix(Reduction(T_b, K)(K)), symmetric_mode=True)
+            T_b = sp.csr_matrix(T_b[:, order])
+            entry = (T_b, columns[order], Reduction(T_b, K))
+        self._relax_map = (constraint.key, *entry)
+        return entry
+
+    def _residual(self, v: np.ndarray, components: int = 3) -> np.ndarray:
+        """Residual of the first ``components`` components (all three, or in-plane)."""
+        c = components
+        g = density.gradient(v, self._params)[:5 * c].reshape(c, 5, *self._dx.shape) * self._dx
+        local = np.einsum("iseq,eqjs->eij", g, self._D)
+        return np.bincount(self._patterns[c].local.ravel(), local.ravel(),
+                           minlength=c * self.space.n)
+
+    def _tangent(self, v: np.ndarray, components: int = 3) -> sp.csr_matrix:
+        """Tangent of the first ``components`` components (all three, or the in-plane block).
+
+        Block ``(i, k)`` of an element's matrix is ``sum_q D_q H_ik,q Dw_q^T`` with
+        ``D_q`` the ``(nb, 5)`` basis slots at point ``q``; the blocks ``k < i`` are the
+        transposes of ``k > i``, which are the only ones computed.
+        """
+        c = components
+        hessian = density.hessian if c == 3 else density.hessian_inplane
+        H = hessian(v, self._params).reshape(c, 5, c, 5, *self._dx.shape)
         nelems, nqp, nb, _ = self._D.shape
-        # DH[e, k, (i, j), (q, t)] = sum_s D[e, q, j, s] H[i, s, k, t, e, q]
-        DH = np.einsum("eqjs,iskteq->ekijqt", self._D, H, optimize=True)
-        DH = DH.reshape(nelems, 3, 3 * nb, nqp * 5)
-        D_qt = self._D.transpose(0, 1, 3, 2).reshape(nelems, 1, nqp * 5, nb)
-        local = np.matmul(DH, D_qt)  # e, k, (i j), l
-        local = local.transpose(0, 2, 1, 3).reshape(-1)
-        n = self.space.size
-        data = np.bincount(self._slots, local, minlength=self._indices.size)
-        return sp.csr_matrix((data, self._indices, self._indptr), shape=(n, n))
+        local = np.empty((nelems, c, nb, c, nb))
+        for i in range(c):
+            for k in range(i, c):
+                H_ik = np.ascontiguousarray(H[i, :, k, :].transpose(2, 3, 0, 1))  # e, q, s, t
+                DH = np.matmul(self._D, H_ik)  # e, q, j, t
+                DH = DH.transpose(0, 2, 1, 3).reshape(nelems, nb, nqp * 5)
+                block = np.matmul(DH, self._Dw)  # e, j, l
+                local[:, i, :, k, :] = block
+                if k != i:
+                    local[:, k, :, i, :] = block.transpose(0, 2, 1)
+        pattern = self._patterns[c]
+        data = np.bincount(pattern.slots, local.ravel(), minlength=pattern.indices.size)
+        n = c * self.space.n
+        return sp.csr_matrix((data, pattern.indices, pattern.indptr), shape=(n, n))
+
+
+class _Pattern:
+    """Fixed CSR pattern of a matrix assembled from element matrices on DOFs ``local``.
+
+    ``slots`` gives, for every entry of the flattened element matrices
+    ``(nelems, nl, nl)``, its position in the CSR ``data``, so that assembly is one
+    bincount (as :mod:`annulus.engine.assembly` does for FvK).
+    """
+
+    def __init__(self, local: np.ndarray, n: int) -> None:
+        self.local = local
+        nl = local.shape[1]
+        rows = np.repeat(local, nl, axis=1).ravel()
+        cols = np.tile(local, (1, nl)).ravel()
+        pattern = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n))
+        pattern.sort_indices()
+        self.indptr, self.indices = pattern.indptr, pattern.indices
+        row_of = np.repeat(np.arange(n, dtype=np.int64), np.diff(pattern.indptr))
+        keys = row_of * n + pattern.indices
+        self.slots = np.searchsorted(keys, rows.astype(np.int64) * n + cols)

@@ -25,6 +25,8 @@ MAX_STRETCHING_SHARE = 0.10
 #: to second order: a rigid tilt by alpha gets the spurious membrane strain
 #: (1 - cos alpha)^2 / 2, 4.4 % at the paper's largest tilt (alpha_in = 0.79 rad, FvK, at
 #: Delta = 0.267) and 5.8 % at 0.85 rad, beyond every contraction the paper studies.
+#: Exact kinematics (``kinematics = "exact"``) has no such error; there the same threshold
+#: only marks slopes beyond the paper's range.
 MAX_SLOPE = 0.85
 #: Fewest elements per measured wavelength 2 pi / m along the rim.  The representative
 #: sample's outer-region energy is 1.3 % off at 16 and 10 % off at 12 (docs/performance.md,
@@ -79,7 +81,9 @@ def warnings(scene: Scene, steps: list[dict]) -> list[str]:
     list of str
 
     The checks are those of the inner-Lamé problem's near-isometric faceted states; a
-    Lamé state is stretched by its rim tensions by design, and gets none.
+    Lamé state is stretched by its rim tensions by design, and gets none.  The slope
+    check's sentence depends on ``scene.kinematics``: FvK's small-slope error in FvK
+    runs, only the paper's range in exact ones.
     """
     if not steps or scene.problem == "lame":
         return []
@@ -101,10 +105,12 @@ def warnings(scene: Scene, steps: list[dict]) -> list[str]:
               if s.get("alpha_in") is not None and not math.isnan(s["alpha_in"])]
     slope = max(slopes, default=0.0)
     if slope > MAX_SLOPE:
-        out.append(
-            f"inner slope alpha_in = {slope:.3f} rad exceeds {MAX_SLOPE} rad: beyond FvK's "
-            "moderate-rotation range (and the paper's Delta <= 0.267)"
-        )
+        if scene.kinematics == "exact":
+            reason = ("steeper than the paper's sheets get (Delta <= 0.267); exact kinematics "
+                      "has no small-slope error, only the comparison with the paper is in question")
+        else:
+            reason = "beyond FvK's moderate-rotation range (and the paper's Delta <= 0.267)"
+        out.append(f"inner slope alpha_in = {slope:.3f} rad exceeds {MAX_SLOPE} rad: {reason}")
     m = max(last["m"], last.get("m_fourier_dw", 0))
     if m >= 2 and scene.n_theta / m < MIN_RESOLVED_ELEMENTS:
         out.append(
