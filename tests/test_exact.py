@@ -233,3 +233,15 @@ def test_relax_assembles_the_in_plane_block_of_the_full_tangent(small):
     y[columns] += eta
     r = constraint.reduce(problem.residual(constraint.expand(y)))
     assert np.abs(r[columns]).max() < 1e-9 * np.abs(constraint.reduce(R)).max()
+
+
+def test_cost_pieces_of_a_small_sector():
+    """validation.exact_cost's measurement (docs/exact.md, Cost) on a 6-per-wavelength sector:
+    relax's reverse Cuthill-McKee order fills less than the component-major one (measured
+    111 308 against 117 940 nonzeros of L + U here; 3 598 464 against 4 862 872 at 24)."""
+    from validation.exact_cost import pieces
+
+    out = pieces(6)
+    assert out["unknowns"] == 1073 and out["nnz"] > out["unknowns"]
+    assert all(out[k] > 0 for k in ("energy", "linearize", "factorize", "relax"))
+    assert out["lu_nnz_inplane"] < out["lu_nnz_inplane_component_major"]

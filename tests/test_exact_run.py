@@ -12,7 +12,7 @@ from annulus.observe.measurements import deformed_points, hoop_strain
 from annulus.scenes import ExactInnerLame, discretize
 from annulus.scenes.exact_sheet import VALUE
 from annulus.scenes.scene import load_scene
-from validation import exact_side_by_side
+from validation import exact_mesh_series, exact_side_by_side
 
 M = 6
 SMALL = {"kinematics": "exact", "imperfection": f"mode {M}", "n_r": 2, "n_theta": 48, "w": 0.5}
@@ -155,6 +155,11 @@ def test_short_exact_sector_run(tmp_path):
         np.arctan(np.sqrt(0.02) / 0.99), rel=0.03)
     exact_side_by_side.plot(fvk, record, tmp_path / "side.png")
     assert (tmp_path / "side.png").stat().st_size > 0
+    # the mesh-series table of docs/exact.md, here with one "mesh"
+    series = exact_mesh_series.table([("6", tmp_path / "fvk", tmp_path / "exact")],
+                                     deltas=(0.005, 0.01))
+    assert series.count("\n| 0.0") == 2 and "nan" not in series
+    assert f"| 0.01 | {np.degrees(fvk['steps'][-1]['alpha_in']):.2f} |" in series
 
 
 def test_clamped_rim_holds_the_deflection_at_the_reference():
