@@ -10,7 +10,8 @@ its ``L + U`` in the order ``relax`` uses (reverse Cuthill-McKee) and in the
 component-major order of the state vector.
 
 ``python -m validation.exact_cost profile OUT`` runs the exact sector at 8 elements per
-wavelength to Delta = 0.02 (``annulus run`` into ``OUT``) under ``cProfile`` with a CPU
+wavelength to Delta = 0.02 (``annulus.simulation.run_scene`` into ``OUT``, as ``annulus
+run`` does) under ``cProfile`` with a CPU
 clock and prints the calls and cumulative CPU seconds of the functions that matter.
 """
 
@@ -25,10 +26,10 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from annulus.cli import main as annulus_main
 from annulus.engine.linalg import factorize
 from annulus.scenes import discretize
 from annulus.scenes.scene import load_scene
+from annulus.simulation import run_scene
 
 #: The representative sample's sector (docs/exact.md, *Side by side*).
 SCENE = {"kinematics": "exact", "w": 1.0, "t": 6.67e-4, "imperfection": "mode 25",
@@ -82,12 +83,11 @@ def pieces(elements_per_wavelength: int = 24) -> dict[str, float]:
 
 def profile(folder: str, elements_per_wavelength: int = 8, delta_max: float = 0.02) -> str:
     """Calls and cumulative CPU seconds of :data:`PROFILED` over one exact sector run."""
-    argv = ["run", *(a for k, v in SCENE.items() for a in (f"--{k}", str(v))),
-            "--elements-per-wavelength", str(elements_per_wavelength),
-            "--delta-max", str(delta_max), "--quiet", "--overwrite", "--out", folder]
+    scene = load_scene(None, {**SCENE, "elements_per_wavelength": elements_per_wavelength,
+                              "delta_max": delta_max})
     profiler = cProfile.Profile(time.process_time)
     profiler.enable()
-    annulus_main(argv)
+    run_scene(scene, folder, overwrite=True)
     profiler.disable()
     stats = pstats.Stats(profiler)
     lines = [f"total CPU {stats.total_tt:.1f} s", "| function | calls | cumulative CPU (s) |",

@@ -304,7 +304,10 @@ class ExactProblem:
         decreases, stopped at the first step that does not (or where the block tangent is
         not positive definite; empty when a constraint couples ``u_z`` to the in-plane
         components).  It serves the same purpose: after a step in ``u_z`` the
-        stiff membrane (``Y / B ~ 12 / t^2``) is brought back near its minimum.
+        stiff membrane (``Y / B ~ 12 / t^2``) is brought back near its minimum.  The
+        minimizer calls it at every trial, so each step assembles only the in-plane
+        residual and tangent (:func:`annulus.engine._exact_density.hessian_inplane`) and
+        reduces them with a cached map (:meth:`_inplane_reduction`).
 
         Returns
         -------
