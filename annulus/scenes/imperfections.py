@@ -15,20 +15,27 @@ def imperfection_field(scene: Scene, p: np.ndarray) -> np.ndarray:
     phases and signs from ``seed``.  The radial profile ``f = (1 + (r - 1)/w) / 2`` is smooth and
     vanishes at no boundary; it grows outward like the opening of a cone.  ``eigen M`` and
     ``eigen``: ``A t`` times the flat state's buckling mode (:func:`eigenmode`), largest nodal
-    value ``A t``, a crest on ``theta = 0``.
+    value ``A t``, a crest on ``theta = 0``.  A scene's ``noise`` ``N`` adds ``N t`` times the
+    ``random`` series (the same draws as ``random`` of the same ``seed``).
     """
     r, theta = np.hypot(p[0], p[1]), np.arctan2(p[1], p[0])
     profile = 0.5 * (1.0 + (r - 1.0) / scene.w)
+    noise = _random(scene, scene.noise * scene.t, theta, profile) if scene.noise else 0.0
     amplitude = scene.amplitude * scene.t
     if scene.imperfection == "none" or amplitude == 0.0:
-        return 0.0 * r
+        return 0.0 * r + noise
     if scene.imperfection.startswith("eigen"):
         from .buckling import field
 
-        return amplitude * field(eigenmode(scene), p)
+        return amplitude * field(eigenmode(scene), p) + noise
     mode = scene.imposed_mode
     if mode is not None:
-        return amplitude * np.cos(mode * theta) * profile
+        return amplitude * np.cos(mode * theta) * profile + noise
+    return _random(scene, amplitude, theta, profile)
+
+
+def _random(scene: Scene, amplitude: float, theta: np.ndarray, profile: np.ndarray) -> np.ndarray:
+    """``amplitude sum_k a_k cos(k theta + phi_k) f(r) / sum_k |a_k|``: the ``random`` field."""
     rng = np.random.default_rng(scene.seed)
     ks = np.arange(scene.mode_band[0], scene.mode_band[1] + 1)
     weights = ks.astype(float) ** -scene.spectral_slope * rng.standard_normal(ks.size)

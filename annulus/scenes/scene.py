@@ -82,6 +82,10 @@ class Scene:
         Azimuthal modes ``[m_lo, m_hi]`` of the ``random`` imperfection.
     spectral_slope : float
         Mode weights of ``random`` scale as ``k**-spectral_slope``.
+    noise : float
+        Amplitude (units of ``t``) of the ``random`` field of ``mode_band``, ``seed`` and
+        ``spectral_slope`` added to a ``mode``, ``eigen`` or ``none`` imperfection, so that
+        a symmetric start can leave its symmetry (full annulus, FvK only).
     n_r, n_theta : int
         Element rows across the width and columns around the circle.
     grading : float
@@ -154,6 +158,7 @@ class Scene:
     seed: int = 0
     mode_band: tuple[int, int] = (2, 40)
     spectral_slope: float = 0.0
+    noise: float = 0.0
     n_r: int = 10
     n_theta: int = 192
     grading: float = 0.0
@@ -207,6 +212,13 @@ class Scene:
             raise ValueError(f"seed must be >= 0 (a numpy seed), got {self.seed}")
         if self.amplitude < 0:
             raise ValueError(f"amplitude must be >= 0 (units of t), got {self.amplitude}")
+        if self.noise < 0:
+            raise ValueError(f"noise must be >= 0 (units of t), got {self.noise}")
+        if self.noise and (self.imperfection.split()[:1] == ["random"] or self.sector is not None
+                           or self.kinematics != "fvk"):
+            raise ValueError("noise adds the random field to a 'mode M', 'eigen' or 'none' "
+                             "imperfection of an FvK full annulus (a sector's ties would "
+                             "remove it; with 'random', raise amplitude instead)")
         if not 0 < self.first_step <= self.max_step:
             raise ValueError("need 0 < first_step <= max_step")
         lo, hi = self.mode_band
