@@ -185,14 +185,15 @@ def plot(rows: list[dict], compare: float, out: Path) -> None:
         ax.plot([x + (0.3 if half else 0.0)], [row["m_sign"]], ls="none", marker="x",
                 color=style["color"])
         delta, m_dw, _ = zip(*row["history"], strict=True)
-        bx.semilogx(delta, m_dw, color=f"C{i}", lw=1, label=row["case"])
+        bx.semilogx(delta, m_dw, color=f"C{i}", lw=1, drawstyle="steps-post", label=row["case"])
     ax.set_xticks(range(len(meshes)), meshes)
     ax.set_xlim(-0.5, len(meshes) - 0.2)
     ax.set_xlabel("mesh (seeds offset; squares: halved steps)")
     ax.set_ylabel("final m (o: Fourier of w - w0, x: sign changes)")
     ax.legend(fontsize=7)
     bx.axvline(compare, color="k", ls=":", lw=1)
-    bx.set_xlim(1e-3, None)  # before the onset the mode of w - w0 is the small response to w0
+    # before the onset the mode of w - w0 is the small response to w0
+    bx.set_xlim(1e-3, 1.1 * max(r["delta_reached"] for r in rows))
     bx.set_xlabel("Delta (dotted: the common contraction of the table)")
     bx.set_ylabel("Fourier m of w - w0 on the outer rim")
     bx.legend(fontsize=7)
