@@ -427,6 +427,12 @@ def test_a_killed_worker_marks_result_and_catalog_failed(tmp_path):
     assert _catalog(out) == [_nan_to_none(row)]
 
 
+def _default_sigint():
+    # A shell starts background jobs with SIGINT ignored and Python then keeps it ignored
+    # (the sweep would never see the Ctrl-C below): give the child the terminal's default.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_leaves_every_case_interrupted_or_pending_in_both(tmp_path):
     # Longer paths than SPEC's (at least 200 steps of 1e-3), so that Ctrl-C finds cases
     # part-way: the workers may finish a few more steps while the cluster shuts down.
@@ -435,7 +441,7 @@ def test_ctrl_c_leaves_every_case_interrupted_or_pending_in_both(tmp_path):
     command = [sys.executable, "-m", "annulus.cli", "sweep", str(spec), "--out", str(out),
                "--workers", "2", "--quiet"]
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                               start_new_session=True)
+                               start_new_session=True, preexec_fn=_default_sigint)
     deadline, reached = time.monotonic() + 120, False
     while time.monotonic() < deadline and process.poll() is None and not reached:
         reached = _partial(out)
