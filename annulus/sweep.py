@@ -96,6 +96,7 @@ ID_DEFAULTS = {
     "dynamic_until": 1.0,
     "output_every": 10,
     "kinematics": "fvk",
+    "noise": 0.0,
 }
 
 

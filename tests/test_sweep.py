@@ -118,7 +118,9 @@ def test_case_id_is_a_hash_of_the_keys_off_default():
     # Keys a scene sets for itself are part of it: exact mode takes the Argyris element.
     assert sweep.case_id({"kinematics": "exact"}) == hashlib.sha256(
         b'{"bending":"argyris","kinematics":"exact"}').hexdigest()[:16]
-    assert set(sweep.ID_DEFAULTS) == set(sweep.SCENE_KEYS)
+    # Frozen for every key of the scene when the ids became relative; a key added later
+    # needs no entry (it is compared with its own default), and none may be stale.
+    assert set(sweep.ID_DEFAULTS) <= set(sweep.SCENE_KEYS)
 
 
 #: One change from the default scene per kind of key (float, int, str, pair, None, bool), and
