@@ -65,7 +65,8 @@ class RecordText:
                           indent=1, allow_nan=False)
         body = ",\n  ".join(text for _, text in self._steps)
         listed = f"[\n  {body}\n ]" if body else "[]"
-        return f'{head[:-2]},\n "steps": {listed}\n}}' if head != "{}" else f'{{"steps": {listed}}}'
+        # ``head`` ends with "\n}" (the record always holds its schema and status).
+        return f'{head[:-2]},\n "steps": {listed}\n}}'
 
 
 def write_npz(path: Path, **arrays: np.ndarray) -> None:

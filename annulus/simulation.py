@@ -246,11 +246,10 @@ def run_scene(
     tic = time.perf_counter()
     folder = io.check_folder(folder, overwrite or resume is not None)
     setup = discretize(scene)
-    early = [w for w in [memory_warning(setup.space.size, scene.kinematics,
-                                        available_memory())] if w]
-    for warning in early:
-        if notify is not None:
-            notify(warning)
+    warning = memory_warning(setup.space.size, scene.kinematics, available_memory())
+    early = [warning] if warning else []
+    if warning and notify is not None:
+        notify(warning)
     measure_state = measure_lame if scene.problem == "lame" else measure
     if resume is None:
         record = {"schema": io.SCHEMA, "status": "running", "reason": "",
