@@ -506,17 +506,25 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _figure(args: argparse.Namespace) -> int:
+    from dataclasses import replace
     from pathlib import Path
 
     from .figures import FIGURES, FULL, QUICK, FigureError, make_figure
+    from .scenes import MIN_ELEMENTS_PER_WAVELENGTH
 
     if args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
     if args.name != "all" and args.name not in FIGURES:
         raise UsageError(f"unknown figure {args.name!r}; choose one of {', '.join(FIGURES)} "
                          "or all")
+    size = replace(QUICK if args.quick else FULL, kinematics=args.kinematics)
+    if args.elements_per_wavelength is not None:
+        if args.elements_per_wavelength < MIN_ELEMENTS_PER_WAVELENGTH:
+            raise UsageError(f"--elements-per-wavelength must be >= "
+                             f"{MIN_ELEMENTS_PER_WAVELENGTH}, got {args.elements_per_wavelength}")
+        size = replace(size, elements_per_wavelength=args.elements_per_wavelength)
     try:
-        records = make_figure(args.name, Path(args.out), QUICK if args.quick else FULL,
+        records = make_figure(args.name, Path(args.out), size,
                               workers=args.workers, scheduler=args.scheduler)
     except (ValueError, OSError) as err:
         raise UsageError(str(err)) from None
@@ -657,6 +665,10 @@ def build_parser() -> argparse.ArgumentParser:
     figure.add_argument("--workers", type=int, default=2, help="local Dask worker processes")
     figure.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="address of a running Dask scheduler to use instead")
+    figure.add_argument("--kinematics", choices=("fvk", "exact"), default="fvk",
+                        help="kinematics of every run (exact: docs/exact.md)")
+    figure.add_argument("--elements-per-wavelength", type=int, default=None, metavar="N",
+                        help="mesh of every run (default: the size's, docs/figures.md)")
     figure.set_defaults(handler=_figure)
     return parser
 

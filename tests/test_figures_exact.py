@@ -83,3 +83,33 @@ def test_figure_measurements_of_an_exact_state(exact_run):
         setup.mesh.p, points[2])
     period = 2 * np.pi / last["m"]
     assert -period / 2 <= fit["phi"] < period / 2 and fit["rms"] < fit["rms_height"]
+
+
+def test_figure_size_sets_the_kinematics_and_mesh_of_every_run(tmp_path, capsys):
+    from dataclasses import replace
+
+    from annulus.cli import main
+    from annulus.figures import FIGURES, QUICK
+    from annulus.scenes import load_scene
+
+    size = replace(QUICK, kinematics="exact", elements_per_wavelength=12)
+    for name, module in FIGURES.items():
+        for case in module.cases(size):
+            if case.get("problem") == "lame":  # refused in exact mode, with its reason
+                with pytest.raises(ValueError, match="problem = 'lame'"):
+                    load_scene(None, case)
+                continue
+            scene = load_scene(None, case)
+            assert scene.kinematics == "exact", name
+            if case.get("imperfection", "").startswith("mode"):
+                assert scene.n_theta == 12 * scene.imposed_mode, name
+    # The model-only figure records the size it was made at.
+    assert main(["figure", "2b", "--kinematics", "exact", "--elements-per-wavelength", "12",
+                 "--out", str(tmp_path)]) == 0
+    record = json.loads((tmp_path / "fig2b.json").read_text())
+    assert record["kinematics"] == "exact" and record["elements_per_wavelength"] == 12
+    assert "exact kinematics" in (tmp_path / "fig2b.md").read_text()
+    capsys.readouterr()
+    for bad in (["--elements-per-wavelength", "4"], ["--kinematics", "koiter"]):
+        assert main(["figure", "5", "--out", str(tmp_path), *bad]) == 2
+        assert len(capsys.readouterr().err.strip().splitlines()) == 1

@@ -43,6 +43,9 @@ class Size:
         How many of Fig. 4b's samples are run (the first ones of its list).
     amplitudes : tuple of float
         Imperfection amplitudes (units of t) of Fig. 5's amplitude series.
+    kinematics : str
+        The scene key ``kinematics`` of every run: ``"fvk"`` (default) or ``"exact"``
+        (docs/exact.md).
     """
 
     name: str
@@ -50,6 +53,7 @@ class Size:
     max_step: float
     samples: int
     amplitudes: tuple[float, ...]
+    kinematics: str = "fvk"
 
 
 #: The 1 %-accurate mesh (docs/performance.md) and the paper's sample counts.
@@ -70,7 +74,7 @@ def sample_scene(w: float, t: float, m: int, size: Size, amplitude: float = 5.0)
     """
     return {"w": w, "t": t, "imperfection": f"mode {m}", "amplitude": amplitude, "sector": 1,
             "elements_per_wavelength": size.elements_per_wavelength,
-            "max_step": size.max_step}
+            "max_step": size.max_step, "kinematics": size.kinematics}
 
 
 def run_cases(cases: list[dict], out: Path, workers: int = 2,
@@ -178,10 +182,11 @@ def write_outputs(out: Path, name: str, title: str, fig, data: dict,
     pyplot().close(fig)
     record = {"figure": name, "title": title, "size": size.name,
               "elements_per_wavelength": size.elements_per_wavelength,
-              **data, "comparison": comparison}
+              "kinematics": size.kinematics, **data, "comparison": comparison}
     io.write_json(out / f"fig{name}.json", record)
     text = (f"# Fig. {name}: {title}\n\nSize `{size.name}` "
-            f"({size.elements_per_wavelength} elements per wavelength). Data: `fig{name}.json`.\n\n"
+            f"({size.elements_per_wavelength} elements per wavelength, {size.kinematics} "
+            f"kinematics). Data: `fig{name}.json`.\n\n"
             + markdown_table(comparison))
     (out / f"fig{name}.md").write_text(text)
     return record

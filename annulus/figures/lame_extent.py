@@ -30,7 +30,7 @@ def cases(size: Size) -> list[dict]:
     return [{"problem": "lame", "w": W, "t": t, "tension_in": TAU_MAX, "tension_out": 1.0,
              "imperfection": f"mode {m}", "amplitude": 0.1, "sector": 1,
              "n_theta": n * m, "n_r": max(4, round(n * W)), "first_step": size.max_step,
-             "max_step": size.max_step} for t, m in SHEETS]
+             "max_step": size.max_step, "kinematics": size.kinematics} for t, m in SHEETS]
 
 
 def make(out: Path, size: Size) -> dict:
