@@ -136,13 +136,15 @@ def make(out: Path, size: Size) -> dict:
                         "sign_fvk": float(np.sign(last["strain_theta_outer"])),
                         **ring_measures(record), "folder": record["folder"]})
     x = np.array([s["x"] for s in samples])
+    # The strain the energy sees: FvK's hoop strain, or the Green strain in exact mode.
+    own = "Green hoop strain" if size.kinematics == "exact" else "FvK hoop strain"
     fits = {"bond": _fit(x, np.array([s["y"] for s in samples])),
             "fvk": _fit(x, np.array([s["y_fvk"] for s in samples]))}
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5.5, 4.5))
     xs = np.geomspace(x.min() / 1.5, x.max() * 1.5, 20)
     for key, marker, label in (("y", "o", "bond length (paper's measure)"),
-                               ("y_fvk", "s", "FvK hoop strain")):
+                               ("y_fvk", "s", own)):
         fit = fits["bond" if key == "y" else "fvk"]
         (dots,) = ax.loglog(x, [s[key] for s in samples], marker, mfc="none", label=label)
         ax.loglog(xs, fit["prefactor"] * xs, "-", color=dots.get_color(), lw=0.8,
@@ -150,7 +152,7 @@ def make(out: Path, size: Size) -> dict:
                         f"{fit['slope']:.2f} ± {fit['slope_err']:.2f})")
     compressed = [s["sign_fvk"] < 0 for s in samples]
     ax.loglog(x[compressed], [s["y_fvk"] for s, c in zip(samples, compressed, strict=True) if c],
-              "s", color="C1", label="  FvK, compressed (filled)")
+              "s", color="C1", label=f"  {own}, compressed (filled)")
     ax.loglog(xs, PAPER_PREFACTOR * xs, "k-", lw=1.5, label="paper: 0.24 x")
     ax.xaxis.set_minor_formatter(plt.NullFormatter())
     ax.set_xlabel(r"$m^2 t^2/(1+w)^2$")
@@ -166,11 +168,12 @@ def make(out: Path, size: Size) -> dict:
         row("prefactor (bond length)", PAPER_PREFACTOR,
             f"{bond['prefactor']:.3g} ± {bond['prefactor_err']:.2g}",
             f"slope fixed to 1; {positive} of {len(samples)} bond strains are positive "
-            "(stretched), against the paper's compressed rim: FvK keeps only the leading "
-            "in-plane terms, so a 3-D bond length is not what it holds small"),
-        row("slope (FvK hoop strain)", 1.0, f"{fvk['slope']:.3g} ± {fvk['slope_err']:.2g}",
-            "the strain the FvK energy sees"),
-        row("prefactor (FvK hoop strain)", PAPER_PREFACTOR,
+            "(stretched), against the paper's compressed rim" + (
+                "" if size.kinematics == "exact" else ": FvK keeps only the leading in-plane "
+                "terms, so a 3-D bond length is not what it holds small")),
+        row(f"slope ({own})", 1.0, f"{fvk['slope']:.3g} ± {fvk['slope_err']:.2g}",
+            "the strain the energy sees"),
+        row(f"prefactor ({own})", PAPER_PREFACTOR,
             f"{fvk['prefactor']:.3g} ± {fvk['prefactor_err']:.2g}",
             f"ratio to the paper {fvk['prefactor'] / PAPER_PREFACTOR:.2f}; m imposed, "
             "one-wavelength sector"),
@@ -183,6 +186,6 @@ def make(out: Path, size: Size) -> dict:
             "paper's node measure reads on a ring curved like ours with no strain at all"),
     ]
     data = {"samples": samples, "fit": fits["bond"], "fit_fvk": fits["fvk"],
-            "paper_measure": "bond", "y": "|bond-length hoop strain|, y_fvk: |FvK hoop strain|"}
+            "paper_measure": "bond", "y": f"|bond-length hoop strain|, y_fvk: |{own}|"}
     return write_outputs(out, "4b", "residual hoop strain against m²t²/(1+w)²", fig, data,
                          comparison, size)
