@@ -25,6 +25,7 @@ from .observe.measurements import (
     is_exact,
     measure,
     nodal_fields,
+    reference_heights,
     strain_field,
 )
 from .observe.wrinkled_zone import measure_lame
@@ -352,7 +353,7 @@ def _figures(setup: InnerLame, x: np.ndarray, record: dict, folder: Path) -> Non
 def _outer_dw_modes(setup: InnerLame, x: np.ndarray) -> tuple[int, float]:
     """Fourier mode of ``w - w0`` on the outer rim, and ``max |w - w0|`` over the sheet."""
     _, w = nodal_fields(setup, x)
-    dw = w - setup.w0[setup.space.bending_basis.nodal_dofs[0]]
+    dw = w - reference_heights(setup)
     ring = setup.full_ring(np.vstack([setup.mesh.p, dw]), setup.scene.n_r)[2]
     if np.ptp(ring) == 0.0:
         return 0, 0.0
@@ -422,7 +423,7 @@ def run_dynamic(
     tic = time.perf_counter()
     folder = io.prepare_folder(folder, overwrite or resume is not None)
     (folder / "frames").mkdir(exist_ok=True)
-    setup = InnerLame(scene)
+    setup = discretize(scene)  # FvK or exact; mass_matrix takes either space
     mass = mass_matrix(setup.space, scene.material, scene.density, scene.inplane_inertia)
     potential = IncrementalPotential(setup.problem, mass, SCHEMES[scene.scheme], scene.damping)
     options = TimeStepOptions(scene.time_step, scene.max_time_step, scene.min_time_step)

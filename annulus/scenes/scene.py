@@ -295,8 +295,6 @@ class Scene:
              "inner-lame problem only"),
             (self.rim not in ("inner-lame", "clamped"), f"rim = {self.rim!r}: exact mode "
              "implements the 'inner-lame' and 'clamped' rims"),
-            (self.protocol != "static", "protocol = 'dynamic': exact mode has no mass matrix; "
-             "use protocol = 'static'"),
             (self.bending != "argyris", f"bending = {self.bending!r} is an FvK deflection "
              "element; exact mode puts every component in Argyris (bending = 'argyris')"),
             (self.membrane_order != 3, "membrane_order belongs to FvK's membrane space; exact "
