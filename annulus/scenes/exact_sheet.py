@@ -30,10 +30,11 @@ components and their derivative DOFs and carry ``u_z``'s as a scalar field's.
 from __future__ import annotations
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from ..engine.constraints import AffineConstraint, Constraints
 from ..engine.exact import ExactProblem, ExactSpace
-from ..engine.mesh import annulus
+from ..engine.mesh import annulus, graded
 from .inner_lame import InnerLame, tie_direction
 from .scene import Scene
 from .symmetry import Tie
@@ -45,10 +46,13 @@ VALUE, GRADIENT, HESSIAN = 0, (1, 2), (3, 4, 5)
 def smooth_imperfection(scene: Scene):
     """The stress-free deflection ``w0`` of ``scene`` as a smooth field with derivatives.
 
-    The field of :func:`annulus.scenes.imperfections.imperfection_field`,
-    ``w0 = A t f(r) S(theta)`` with ``f = (1 + (r - 1)/w)/2`` and ``S = cos(M theta)``
-    (``mode M``) or the normalised random series (``random``), with its Cartesian
-    gradient and Hessian from the polar ones.
+    The field of :func:`annulus.scenes.imperfections.imperfection_field` as a sum of
+    separable terms ``a f(r) S(theta)``: ``mode M`` is ``A t f(r) cos(M theta)`` with the
+    cone profile ``f = (1 + (r - 1)/w)/2``; ``random`` the normalised random series times
+    ``A t f(r)``; ``eigen M`` and ``eigen`` ``A t F(r) cos(m theta)`` with ``F`` the radial
+    profile of the FvK buckling mode (:func:`eigen_profile`); a scene's ``noise`` adds the
+    random series times ``noise t f(r)``.  The Cartesian gradient and Hessian come from the
+    polar ones (:func:`polar_to_cartesian`).
 
     Returns
     -------
@@ -56,30 +60,85 @@ def smooth_imperfection(scene: Scene):
         ``w0(p) -> (value (n,), grad (2, n), hess (2, 2, n))``; None for a flat reference.
     """
     amplitude = scene.amplitude * scene.t
-    if scene.imperfection == "none" or amplitude == 0.0:
+    kind = scene.imperfection.split()[0]
+    cone = _cone_profile(scene.w)
+    terms = []  # (amplitude, profile, wavenumbers, weights, phases)
+    if kind != "none" and amplitude != 0.0:
+        if kind == "eigen":
+            m, profile = eigen_profile(scene)
+            terms.append((amplitude, profile, np.array([m]), np.array([1.0]), np.zeros(1)))
+        elif kind == "mode":
+            terms.append((amplitude, cone, np.array([scene.imposed_mode]), np.array([1.0]),
+                          np.zeros(1)))
+        else:
+            terms.append((amplitude, cone, *_random_series(scene)))
+    if scene.noise:
+        terms.append((scene.noise * scene.t, cone, *_random_series(scene)))
+    if not terms:
         return None
-    mode = scene.imposed_mode
-    if mode is not None:
-        ks, weights, phases = np.array([mode]), np.array([1.0]), np.array([0.0])
-    else:  # the draws of imperfection_field, in the same order
-        rng = np.random.default_rng(scene.seed)
-        ks = np.arange(scene.mode_band[0], scene.mode_band[1] + 1)
-        weights = ks.astype(float) ** -scene.spectral_slope * rng.standard_normal(ks.size)
-        phases = rng.uniform(0, 2 * np.pi, ks.size)
-        weights = weights / np.sum(np.abs(weights))
 
     def w0(p: np.ndarray):
         r, theta = np.hypot(p[0], p[1]), np.arctan2(p[1], p[0])
-        phase = np.outer(ks, theta) + phases[:, None]
-        S = weights @ np.cos(phase)
-        S_t = -(weights * ks) @ np.sin(phase)
-        S_tt = -(weights * ks**2) @ np.cos(phase)
-        f, f_r = 0.5 * (1.0 + (r - 1.0) / scene.w), 0.5 / scene.w
-        return polar_to_cartesian(r, theta, amplitude * f * S, amplitude * f_r * S,
-                                  amplitude * f * S_t, 0.0 * r, amplitude * f_r * S_t,
-                                  amplitude * f * S_tt)
+        polar = np.zeros((6, r.size))  # g, g_r, g_t, g_rr, g_rt, g_tt
+        for a, profile, ks, weights, phases in terms:
+            phase = np.outer(ks, theta) + phases[:, None]
+            S = weights @ np.cos(phase)
+            S_t = -(weights * ks) @ np.sin(phase)
+            S_tt = -(weights * ks**2) @ np.cos(phase)
+            f, f_r, f_rr = profile(r)
+            polar += a * np.array([f * S, f_r * S, f * S_t, f_rr * S, f_r * S_t, f * S_tt])
+        return polar_to_cartesian(r, theta, *polar)
 
     return w0
+
+
+def _cone_profile(w: float):
+    """``f = (1 + (r - 1)/w)/2`` with ``f_r``, ``f_rr``: the profile of ``mode`` and ``random``."""
+    def profile(r):
+        return 0.5 * (1.0 + (r - 1.0) / w), 0.5 / w + 0.0 * r, 0.0 * r
+    return profile
+
+
+def _random_series(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Wavenumbers, normalised weights and phases of the ``random`` series (the draws of
+    :func:`annulus.scenes.imperfections.imperfection_field`, in the same order)."""
+    rng = np.random.default_rng(scene.seed)
+    ks = np.arange(scene.mode_band[0], scene.mode_band[1] + 1)
+    weights = ks.astype(float) ** -scene.spectral_slope * rng.standard_normal(ks.size)
+    phases = rng.uniform(0, 2 * np.pi, ks.size)
+    return ks, weights / np.sum(np.abs(weights)), phases
+
+
+def eigen_profile(scene: Scene):
+    """Wavenumber ``m`` and smooth radial profile ``F`` of the scene's FvK buckling mode.
+
+    The Bloch mode on the strip (:func:`annulus.scenes.imperfections.eigenmode`) is
+    phased so that its values on the cut ``theta = 0`` are real: they are ``F(r_i)`` at the
+    mesh radii, scaled as FvK's field (largest vertex value of the full annulus 1, a crest
+    on ``theta = 0``).  ``F`` is the cubic spline through them (not-a-knot; a parabola on
+    ``n_r = 2``), so ``w0 = A t F(r) cos(m theta)`` matches FvK's eigen field at the cut
+    vertices exactly and elsewhere to the separability of the discrete mode (the alias
+    ``n_theta / 2 - m`` of the two-column strip; measured in docs/exact.md).
+
+    Returns
+    -------
+    m : int
+    profile : callable
+        ``profile(r) -> (F, F_r, F_rr)``.
+    """
+    from .buckling import vertex_values
+    from .imperfections import eigenmode
+
+    mode = eigenmode(scene)
+    radii = 1.0 + scene.w * graded(scene.n_r, scene.grading, "low")  # the mesh's rings
+    values = vertex_values(mode)[:, 0]  # column theta = 0 of the full annulus
+    spline = CubicSpline(radii, values)
+    derivative, second = spline.derivative(1), spline.derivative(2)
+
+    def profile(r):
+        return spline(r), derivative(r), second(r)
+
+    return mode.m, profile
 
 
 def polar_to_cartesian(r, theta, g, g_r, g_t, g_rr, g_rt, g_tt):

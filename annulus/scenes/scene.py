@@ -34,9 +34,6 @@ SECTOR_BENDING_ELEMENTS = ("morley", "dkt")
 #: Kinematics of the sheet: FvK (default) or geometrically exact (:mod:`annulus.engine.exact`,
 #: docs/exact.md), whose three displacement components are all Argyris.
 KINEMATICS = ("fvk", "exact")
-#: Imperfections exact mode takes as a smooth reference ``phi0 = X + w0 e_z``
-#: (:func:`annulus.scenes.exact_sheet.smooth_imperfection`).
-EXACT_IMPERFECTIONS = ("mode", "random", "none")
 
 
 def check_sheet(w: float, t: float, E: float, nu: float) -> None:
@@ -289,7 +286,6 @@ class Scene:
                              f"{self.kinematics!r}")
         if self.kinematics == "fvk":
             return
-        kind = self.imperfection.split()[0] if self.imperfection.split() else ""
         refused = [
             (self.problem != "inner-lame", f"problem = {self.problem!r}: exact mode runs the "
              "inner-lame problem only"),
@@ -299,8 +295,6 @@ class Scene:
              "element; exact mode puts every component in Argyris (bending = 'argyris')"),
             (self.membrane_order != 3, "membrane_order belongs to FvK's membrane space; exact "
              "mode has none (leave it out)"),
-            (kind not in EXACT_IMPERFECTIONS, f"imperfection {self.imperfection!r}: exact mode "
-             "needs a smooth reference shape, 'mode M', 'random' or 'none'"),
         ]
         for failed, reason in refused:
             if failed:

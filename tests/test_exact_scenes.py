@@ -1,0 +1,58 @@
+"""Exact kinematics on the scenes FvK runs: ``eigen`` imperfections (the FvK buckling mode's
+radial profile as a smooth reference) and a short run from one.
+
+Reference values: the FvK eigen field at the mesh vertices (:class:`InnerLame`'s ``w0``); the
+smooth reference equals it on the cut ``theta = 0`` by construction and elsewhere to the
+separability of the two-column Bloch mode (its alias ``n_theta / 2 - m``, measured below).
+"""
+
+import numpy as np
+import pytest
+
+from annulus.observe.measurements import reference_heights
+from annulus.scenes import discretize
+from annulus.scenes.exact_sheet import eigen_profile
+from annulus.scenes.scene import load_scene
+
+EIGEN = {"w": 0.5, "n_r": 4, "n_theta": 48, "imperfection": "eigen 6", "amplitude": 0.5}
+
+
+@pytest.mark.parametrize("scene, tolerance", [
+    (EIGEN, 3e-3),  # measured 2.0e-3 of A t
+    ({**EIGEN, "imperfection": "eigen", "n_r": 3, "n_theta": 36}, 3e-4),  # m = 2: 1.6e-4
+    ({"w": 1.0, "t": 6.67e-4, "imperfection": "eigen 25", "amplitude": 1.0, "sector": 1,
+      "n_r": 6, "n_theta": 150}, 1.5e-2),  # 6 per wavelength: 1.2e-2
+])
+def test_exact_eigen_reference_matches_the_fvk_field_at_the_vertices(scene, tolerance):
+    exact = discretize(load_scene(None, {**scene, "kinematics": "exact"}))
+    fvk = discretize(load_scene(None, scene))
+    assert np.array_equal(exact.mesh.p, fvk.mesh.p)
+    amplitude = fvk.scene.amplitude * fvk.scene.t
+    heights, target = exact.reference_heights(), reference_heights(fvk)
+    assert np.abs(heights - target).max() < tolerance * amplitude
+    cut = np.abs(exact.mesh.p[1]) < 1e-12
+    assert np.abs(heights[cut] - target[cut]).max() < 1e-12 * amplitude
+    # stress free: the start's energy is the interpolation error only
+    assert exact.problem.energy(exact.reference_state()) < 1e-10
+
+
+def test_eigen_profile_is_a_smooth_spline_through_the_cut_values():
+    m, profile = eigen_profile(load_scene(None, {**EIGEN, "kinematics": "exact"}))
+    assert m == 6
+    r = np.linspace(1.0, 1.5, 11)
+    f, f_r, f_rr = profile(r)
+    e = 1e-6
+    assert np.allclose(f_r, (profile(r + e)[0] - profile(r - e)[0]) / (2 * e), atol=1e-6)
+    assert np.allclose(f_rr, (profile(r + e)[1] - profile(r - e)[1]) / (2 * e), atol=1e-5)
+    assert np.abs(f).max() == pytest.approx(1.0, abs=1e-3)  # a crest of unit height
+
+
+def test_short_exact_run_from_an_eigen_imperfection():
+    """``eigen 6`` on a coarse exact sector: the path starts and steps to Delta = 0.01
+    (measured: 3 stable steps, one cutback, 2.2 s CPU)."""
+    scene = load_scene(None, {**EIGEN, "kinematics": "exact", "n_r": 2, "sector": 1,
+                              "amplitude": 5.0, "delta_max": 0.01, "first_step": 0.005,
+                              "max_step": 0.005})
+    steps = discretize(scene).follow()
+    assert len(steps) >= 2 and steps[-1].load == pytest.approx(0.01)
+    assert all(s.solve.converged and s.stable for s in steps)
