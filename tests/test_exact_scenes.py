@@ -1,5 +1,5 @@
 """Exact kinematics on the scenes FvK runs: ``eigen`` imperfections (the FvK buckling mode's
-radial profile as a smooth reference) and a short run from one.
+radial profile as a smooth reference) and a short run from one; the ``slip`` rim.
 
 Reference values: the FvK eigen field at the mesh vertices (:class:`InnerLame`'s ``w0``); the
 smooth reference equals it on the cut ``theta = 0`` by construction and elsewhere to the
@@ -11,7 +11,7 @@ import pytest
 
 from annulus.observe.measurements import reference_heights
 from annulus.scenes import discretize
-from annulus.scenes.exact_sheet import eigen_profile
+from annulus.scenes.exact_sheet import VALUE, eigen_profile
 from annulus.scenes.scene import load_scene
 
 EIGEN = {"w": 0.5, "n_r": 4, "n_theta": 48, "imperfection": "eigen 6", "amplitude": 0.5}
@@ -56,3 +56,56 @@ def test_short_exact_run_from_an_eigen_imperfection():
     steps = discretize(scene).follow()
     assert len(steps) >= 2 and steps[-1].load == pytest.approx(0.01)
     assert all(s.solve.converged and s.stable for s in steps)
+
+
+# --- rim = "slip" (as tests/test_rims.py tests FvK's) -----------------------------------
+
+RIMS = {"kinematics": "exact", "w": 0.5, "t": 2e-2, "n_r": 2, "n_theta": 16,
+        "imperfection": "random", "amplitude": 0.5, "mode_band": [2, 3]}
+DELTA = 1e-3
+
+
+@pytest.fixture(scope="module")
+def solved():
+    """The three rims followed to ``DELTA`` (each about 1-4 s CPU, 1200 unknowns)."""
+    out = {}
+    for rim in ("inner-lame", "clamped", "slip"):
+        setup = discretize(load_scene(None, {**RIMS, "rim": rim, "delta_max": DELTA,
+                                             "first_step": DELTA, "max_step": DELTA}))
+        step = setup.follow()[-1]
+        assert step.solve.converged and step.stable and step.load == DELTA, rim
+        out[rim] = setup, step.solve
+    return out
+
+
+def _rim_motion(setup, x):
+    """``u_r``, ``u_theta`` and ``d(u . e_r)/d theta`` at the rim vertices."""
+    space, nodes = setup.space, setup.rim_nodes
+    basis = space.basis
+    theta = np.arctan2(setup.mesh.p[1, nodes], setup.mesh.p[0, nodes])
+    c, s = np.cos(theta), np.sin(theta)
+    u = space.split(x)[:2, basis.nodal_dofs[VALUE][nodes]]
+    grad = space.split(x)[:2][:, basis.nodal_dofs[1:3][:, nodes]] / space.h  # stored -> d/dx
+    along = -s * grad[:, 0] + c * grad[:, 1]  # (grad u) e_theta, per component
+    u_r, u_theta = c * u[0] + s * u[1], -s * u[0] + c * u[1]
+    return u_r, u_theta, c * along[0] + s * along[1] + u_theta
+
+
+@pytest.mark.parametrize("rim", ["inner-lame", "clamped", "slip"])
+def test_exact_rim_conditions_hold_to_round_off(solved, rim):
+    setup, result = solved[rim]
+    u_r, u_theta, slope = _rim_motion(setup, result.x)
+    assert np.abs(u_r + DELTA).max() < 1e-14
+    assert np.abs(slope).max() < 1e-13  # u . e_r stays -DELTA along the rim
+    if rim == "slip":
+        # free to slide: the random imperfection makes the rim move azimuthally
+        assert np.abs(u_theta).max() > 1e-3 * DELTA
+        assert np.abs(u_theta).min() < 1e-15  # the pinned vertex (rotation gauge)
+    else:
+        assert np.abs(u_theta).max() < 1e-14
+
+
+def test_exact_energy_orders_with_the_admissible_sets(solved):
+    """clamped ⊂ inner-Lamé ⊂ slip: near the stress-free start the minima order the other way."""
+    energies = {rim: result.energy for rim, (_, result) in solved.items()}
+    assert energies["slip"] < energies["inner-lame"] < energies["clamped"]

@@ -16,12 +16,16 @@ Inner rim (``r = 1``), by the scene key ``rim``:
     derivatives stay free, as FvK's P3 membrane leaves ``du/dr`` free: on the polygonal
     rim, fixing the gradient along both adjacent chords would prescribe ``du/dr`` too.
     ``u_z`` is free; the rigid vertical translation is removed by a zero mean of the rim
-    vertices' ``u_z`` (as FvK's ``Constraints.zero_mean``).
+    vertices' ``u_z`` (as FvK's ``Constraints.zero_mean``; also for ``"slip"``).
 ``"clamped"``
     the same in-plane conditions, and ``u_z`` held at the reference: ``u_z = w0`` and
     ``grad u_z = grad w0`` at the rim vertices, ``du_z/dn = dw0/dn`` at the rim's edge
     midpoints (:func:`clamp_rim_deflection`); the second derivatives of ``u_z`` stay free
     (fixing them would prescribe the rim moment).
+``"slip"``
+    FvK's ``u . e_r = -Delta`` only, and its derivative along the rim, at every rim vertex
+    (:func:`slide_rim_on_cylinder`): the rim may slide along the cylinder and lift off;
+    one vertex is pinned against the rigid rotation.
 
 A sector is identified across its cuts by :func:`cyclic_ties`, which rotate the in-plane
 components and their derivative DOFs and carry ``u_z``'s as a scalar field's.
@@ -189,6 +193,58 @@ def draw_rim_onto_cylinder(constraints: Constraints, space: ExactSpace, nodes: n
             # the tie tie_direction made: the DOF of larger |coefficient| in terms of the other
             master, own, other = (gy[i], a, b) if slave == gx[i] else (gx[i], b, a)
             defined[slave] = (np.array([master]), np.array([-other / own]), v / own)
+    return defined
+
+
+def slide_rim_on_cylinder(constraints: Constraints, space: ExactSpace, nodes: np.ndarray,
+                          delta: float) -> dict[int, tuple[np.ndarray, np.ndarray, float]]:
+    """``rim = "slip"``: ``u . e_r = -delta`` along the rim, in the rim vertices' DOFs.
+
+    FvK's :func:`annulus.scenes.inner_lame.slide_on_cylinder` in Argyris DOFs: at every rim
+    vertex the value tie ``u . e_r = -delta`` (:func:`tie_direction`), and its derivative
+    along the rim, ``e_r . (grad u) e_theta + u . e_theta = 0`` (``d e_r / d theta =
+    e_theta`` on the unit circle), as one tie of the gradient DOF of largest coefficient on
+    the other three and the two values.  The vertex nearest ``theta = 0`` is pinned as in
+    :func:`draw_rim_onto_cylinder` (value and derivative along the rim), the gauge of the
+    rigid rotation.  The condition is FvK's, affine in ``u``: a rim point slid by ``s``
+    along the rim sits ``s^2 / (2 (1 - delta))`` outside the cylinder (the constraints are
+    affine; docs/exact.md reports the size).
+
+    Returns
+    -------
+    dict
+        The constrained DOFs with their definitions, as :func:`draw_rim_onto_cylinder`.
+    """
+    basis = space.basis
+    theta = np.arctan2(space.mesh.p[1, nodes], space.mesh.p[0, nodes])
+    pinned = int(np.argmin(np.abs(theta)))
+    defined = draw_rim_onto_cylinder(constraints, space, nodes[pinned:pinned + 1], delta)
+    for i in np.delete(np.arange(nodes.size), pinned):
+        c, s = np.cos(theta[i]), np.sin(theta[i])
+        ux, uy = (int(space.dofs(k, [basis.nodal_dofs[VALUE, nodes[i]]])[0]) for k in "xy")
+        slave = tie_direction(constraints, ux, uy, c, s, -delta)
+        master, own, other = (uy, c, s) if slave == ux else (ux, s, c)
+        defined[slave] = (np.array([master]), np.array([-other / own]), -delta / own)
+        # e_r . (grad u) e_theta + u . e_theta = 0 on stored DOFs (gradient = scale^-1 x)
+        gradient = np.array([space.dofs(k, basis.nodal_dofs[list(GRADIENT), nodes[i]])
+                             for k in "xy"]).ravel()  # u_x,x  u_x,y  u_y,x  u_y,y
+        h = 1.0 / space.scale[gradient[0] % space.n]
+        weights = np.array([-c * s, c * c, -s * s, s * c]) / h
+        j = int(np.argmax(np.abs(weights)))
+        terms = {int(g): -w / weights[j] for k, (g, w) in enumerate(zip(gradient, weights,
+                 strict=True)) if k != j}
+        # the values' part, u . e_theta = -s u_x + c u_y, with the tied value substituted
+        offset = 0.0
+        for dof, w in ((ux, -s), (uy, c)):
+            if dof == slave:
+                offset += -w * defined[slave][2] / weights[j]
+                terms[master] = terms.get(master, 0.0) - w * defined[slave][1][0] / weights[j]
+            else:
+                terms[dof] = terms.get(dof, 0.0) - w / weights[j]
+        masters = np.array(list(terms))
+        coefficients = np.array(list(terms.values()))
+        constraints.tie(int(gradient[j]), masters, coefficients, offset)
+        defined[int(gradient[j])] = (masters, coefficients, offset)
     return defined
 
 
@@ -382,7 +438,8 @@ class ExactInnerLame(InnerLame):
     def constraint(self, delta: float) -> AffineConstraint:
         """Inner rim on the cylinder of radius ``1 - delta`` (scene ``rim``), sector ties."""
         constraints = Constraints(self.space.size)
-        defined = draw_rim_onto_cylinder(constraints, self.space, self.rim_nodes, delta)
+        draw = slide_rim_on_cylinder if self.scene.rim == "slip" else draw_rim_onto_cylinder
+        defined = draw(constraints, self.space, self.rim_nodes, delta)
         if self.scene.rim == "clamped":
             defined.update(clamp_rim_deflection(constraints, self.space, self.rim_nodes,
                                                 self.rim_facets, self._reference))

@@ -289,8 +289,6 @@ class Scene:
         refused = [
             (self.problem != "inner-lame", f"problem = {self.problem!r}: exact mode runs the "
              "inner-lame problem only"),
-            (self.rim not in ("inner-lame", "clamped"), f"rim = {self.rim!r}: exact mode "
-             "implements the 'inner-lame' and 'clamped' rims"),
             (self.bending != "argyris", f"bending = {self.bending!r} is an FvK deflection "
              "element; exact mode puts every component in Argyris (bending = 'argyris')"),
             (self.membrane_order != 3, "membrane_order belongs to FvK's membrane space; exact "
