@@ -1,5 +1,6 @@
 """Exact kinematics on the scenes FvK runs: ``eigen`` imperfections (the FvK buckling mode's
-radial profile as a smooth reference) and a short run from one; the ``slip`` rim.
+radial profile as a smooth reference) and a short run from one; the ``slip`` rim;
+``noise``.
 
 Reference values: the FvK eigen field at the mesh vertices (:class:`InnerLame`'s ``w0``); the
 smooth reference equals it on the cut ``theta = 0`` by construction and elsewhere to the
@@ -12,6 +13,7 @@ import pytest
 from annulus.observe.measurements import reference_heights
 from annulus.scenes import discretize
 from annulus.scenes.exact_sheet import VALUE, eigen_profile
+from annulus.scenes.imperfections import imperfection_field
 from annulus.scenes.scene import load_scene
 
 EIGEN = {"w": 0.5, "n_r": 4, "n_theta": 48, "imperfection": "eigen 6", "amplitude": 0.5}
@@ -109,3 +111,22 @@ def test_exact_energy_orders_with_the_admissible_sets(solved):
     """clamped ⊂ inner-Lamé ⊂ slip: near the stress-free start the minima order the other way."""
     energies = {rim: result.energy for rim, (_, result) in solved.items()}
     assert energies["slip"] < energies["inner-lame"] < energies["clamped"]
+
+
+# --- noise ------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("imperfection", ["mode 6", "none"])
+def test_exact_noise_adds_the_fvk_random_field(imperfection):
+    """``noise`` on a full exact annulus: the smooth reference at the vertices is FvK's
+    ``imperfection_field`` (mode plus random series) to round-off."""
+    scene = {"w": 0.5, "n_r": 2, "n_theta": 48, "imperfection": imperfection,
+             "amplitude": 0.5, "noise": 0.2, "mode_band": [2, 8], "seed": 3}
+    exact = discretize(load_scene(None, {**scene, "kinematics": "exact"}))
+    fvk = load_scene(None, scene)
+    target = imperfection_field(fvk, exact.mesh.p)
+    assert np.abs(exact.reference_heights() - target).max() < 1e-15
+    quiet = discretize(load_scene(None, {**scene, "kinematics": "exact", "noise": 0.0}))
+    assert np.abs(exact.reference_heights() - quiet.reference_heights()).max() > 0.05 * fvk.t
+    with pytest.raises(ValueError, match="full annulus"):
+        load_scene(None, {**scene, "kinematics": "exact", "imperfection": "mode 6",
+                          "sector": 1})

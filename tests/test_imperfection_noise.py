@@ -55,8 +55,6 @@ def test_noise_breaks_the_symmetry_of_an_eigenmode_start():
     ({"noise": -0.01}, "noise must be >= 0"),
     ({"noise": 0.01, "imperfection": "random"}, "raise amplitude"),
     ({"noise": 0.01, "imperfection": "mode 6", "sector": 1}, "full annulus"),
-    ({"noise": 0.01, "imperfection": "mode 6", "kinematics": "exact", "bending": "argyris"},
-     "FvK"),
 ])
 def test_bad_noise_is_refused(kw, match):
     with pytest.raises(ValueError, match=match):

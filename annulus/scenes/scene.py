@@ -82,7 +82,7 @@ class Scene:
     noise : float
         Amplitude (units of ``t``) of the ``random`` field of ``mode_band``, ``seed`` and
         ``spectral_slope`` added to a ``mode``, ``eigen`` or ``none`` imperfection, so that
-        a symmetric start can leave its symmetry (full annulus, FvK only).
+        a symmetric start can leave its symmetry (full annulus).
     n_r, n_theta : int
         Element rows across the width and columns around the circle.
     grading : float
@@ -140,9 +140,9 @@ class Scene:
     kinematics : str
         ``"fvk"`` (default) or ``"exact"``: geometrically exact strains and curvatures on
         three Argyris components (:mod:`annulus.scenes.exact_sheet`, docs/exact.md).  Exact
-        mode runs the static inner-Lamé problem with the ``inner-lame`` or ``clamped`` rim,
-        a ``mode M``, ``random`` or ``none`` imperfection, ``bending = "argyris"`` and
-        the default ``membrane_order``.
+        mode runs the inner-Lamé problem (static or dynamic) with every rim, imperfection
+        and ``noise``, ``bending = "argyris"`` and the default ``membrane_order``; the
+        ``lame`` problem is FvK only.
     """
 
     w: float = 1.0
@@ -211,10 +211,9 @@ class Scene:
             raise ValueError(f"amplitude must be >= 0 (units of t), got {self.amplitude}")
         if self.noise < 0:
             raise ValueError(f"noise must be >= 0 (units of t), got {self.noise}")
-        if self.noise and (self.imperfection.split()[:1] == ["random"] or self.sector is not None
-                           or self.kinematics != "fvk"):
+        if self.noise and (self.imperfection.split()[:1] == ["random"] or self.sector is not None):
             raise ValueError("noise adds the random field to a 'mode M', 'eigen' or 'none' "
-                             "imperfection of an FvK full annulus (a sector's ties would "
+                             "imperfection of a full annulus (a sector's ties would "
                              "remove it; with 'random', raise amplitude instead)")
         if not 0 < self.first_step <= self.max_step:
             raise ValueError("need 0 < first_step <= max_step")
@@ -287,8 +286,9 @@ class Scene:
         if self.kinematics == "fvk":
             return
         refused = [
-            (self.problem != "inner-lame", f"problem = {self.problem!r}: exact mode runs the "
-             "inner-lame problem only"),
+            (self.problem != "inner-lame", f"problem = {self.problem!r}: its dead-load rim "
+             "tensions need a work term the exact energy does not have (docs/exact.md); exact "
+             "mode runs the inner-lame problem"),
             (self.bending != "argyris", f"bending = {self.bending!r} is an FvK deflection "
              "element; exact mode puts every component in Argyris (bending = 'argyris')"),
             (self.membrane_order != 3, "membrane_order belongs to FvK's membrane space; exact "
