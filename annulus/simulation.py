@@ -383,6 +383,7 @@ def _dynamic_record(setup: InnerLame, step: DynamicStep, full: bool) -> dict:
         "kinetic_ratio": step.kinetic / step.elastic if step.elastic > 0 else 0.0,
         "newton_iterations": step.solve.iterations,
         "rejected_steps": step.rejected,
+        "step_error": step.error,
         "rejected_iterations": step.rejected_iterations,
         "factorizations": step.solve.factorizations,
         "rejected_factorizations": step.rejected_factorizations,
@@ -425,7 +426,12 @@ def run_dynamic(
     setup = InnerLame(scene)
     mass = mass_matrix(setup.space, scene.material, scene.density, scene.inplane_inertia)
     potential = IncrementalPotential(setup.problem, mass, SCHEMES[scene.scheme], scene.damping)
-    options = TimeStepOptions(scene.time_step, scene.max_time_step, scene.min_time_step)
+    # The error floor: a step moving the sheet (RMS) by 1e-3 t is held to tolerance x that.
+    (x0, y0), (x1, y1), (x2, y2) = (setup.space.mesh.p[:, k] for k in setup.space.mesh.t)
+    area = 0.5 * float(np.abs((x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)).sum())
+    floor = 1e-3 * scene.t * np.sqrt(scene.density * scene.t * area)
+    options = TimeStepOptions(scene.time_step, scene.max_time_step, scene.min_time_step,
+                              tolerance=scene.step_tolerance, error_floor=floor)
     newton = NewtonOptions(energy_scale=1e-6 * scene.material.B)
     hybrid = scene.dynamic_until < scene.delta_max
     t_stop = scene.ramp_time * (

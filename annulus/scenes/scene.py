@@ -133,6 +133,10 @@ class Scene:
         ``"backward_euler"`` (dissipative, default) or ``"average_acceleration"``.
     time_step, max_time_step, min_time_step : float
         First, largest and smallest time step (s); steps halve on rejection, double when easy.
+    step_tolerance : float
+        Local error control of the time step: the largest error estimate of a step relative
+        to its motion (mass norm, docs/dynamics.md "Error-controlled time step"); 0 turns
+        it off (steps then only halve and double as above).
     inplane_inertia : bool
         Give the membrane its mass too (slower; off by default, docs/dynamics.md).
     dynamic_until : float
@@ -180,6 +184,7 @@ class Scene:
     time_step: float = 0.01
     max_time_step: float = 0.2
     min_time_step: float = 1e-6
+    step_tolerance: float = 0.0
     inplane_inertia: bool = False
     dynamic_until: float = 1.0
     output_every: int = 10
@@ -321,6 +326,9 @@ class Scene:
             raise ValueError(f"damping must be >= 0 (1/s), got {self.damping}")
         if not 0 < self.min_time_step <= self.time_step <= self.max_time_step:
             raise ValueError("need 0 < min_time_step <= time_step <= max_time_step")
+        if not 0 <= self.step_tolerance < 1:
+            raise ValueError(
+                f"step_tolerance must be in [0, 1) (0: off), got {self.step_tolerance}")
         if self.dynamic_until <= 0:
             raise ValueError(f"dynamic_until must be > 0, got {self.dynamic_until}")
         if self.output_every < 1:

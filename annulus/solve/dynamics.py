@@ -52,7 +52,8 @@ and each further iteration costs a residual, a membrane relaxation and a back-so
 instead of an assembly and a factorization.  Every factorization is a Cholesky-type
 positive-definiteness test (``factorize(..., inertia=False)``).
 
-Time steps are ``h = max_step / 2**k``: a step whose Hessian is not positive definite
+Without error control, time steps are ``h = max_step / 2**k``: a step whose Hessian is not
+positive definite
 at a factorization (the mass no longer dominates the flat state's unstable growth rate
 ``s``, which needs ``h s < 1``), or that does not converge, is rejected and retried with
 half the step; after an easy step (one factorization, at most ``easy_iterations``
@@ -60,6 +61,13 @@ iterations) the next one doubles, except within ``cooldown`` steps of a rejectio
 (doubling straight back into the step that failed wastes a factorization).  Newton
 starts from ``x_tilde + beta h^2 a_n``, the new position if the acceleration did not
 change, which is one order better than ``x_tilde``.
+
+With error control (``TimeStepOptions.tolerance > 0``) a converged step is also rejected
+when its local error estimate (:func:`step_error`, relative to the step's motion) exceeds
+the tolerance, and every step's length follows the safety-factor formula
+``h_new = h min(GROWTH, SAFETY (tol / eta)^(1/(p+1)))`` for a scheme of order ``p``
+(no growth within ``cooldown`` steps of a rejection or after a hard Newton solve); the
+halving on an indefinite Hessian or a failed solve stays.
 """
 
 from __future__ import annotations
@@ -100,12 +108,13 @@ def smooth_step_inverse(value: float) -> float:
 
 @dataclass(frozen=True)
 class Scheme:
-    """An implicit Newmark-type scheme: its ``beta``, ``gamma`` and whether ``a_n`` enters."""
+    """An implicit Newmark-type scheme: ``beta``, ``gamma``, whether ``a_n`` enters, its order."""
 
     name: str
     beta: float
     gamma: float
     uses_acceleration: bool
+    order: int
 
     def predictors(
         self, x: np.ndarray, v: np.ndarray, a: np.ndarray, h: float
@@ -118,8 +127,8 @@ class Scheme:
 
 #: The available schemes, by name (see the module docstring).
 SCHEMES = {
-    "backward_euler": Scheme("backward_euler", 1.0, 1.0, False),
-    "average_acceleration": Scheme("average_acceleration", 0.25, 0.5, True),
+    "backward_euler": Scheme("backward_euler", 1.0, 1.0, False, 1),
+    "average_acceleration": Scheme("average_acceleration", 0.25, 0.5, True, 2),
 }
 
 
@@ -221,17 +230,26 @@ class TimeStepOptions:
     Parameters
     ----------
     first_step, max_step, min_step : float
-        First, largest and smallest time step (s).  Steps are ``max_step / 2**k``.
+        First, largest and smallest time step (s).  Without error control
+        (``tolerance = 0``) steps are ``max_step / 2**k``.
     easy_iterations : int
         Newton iterations at or below which (with a single factorization) the next step
-        doubles.
+        may grow.
     max_iterations : int
         Newton iterations of one step before it is rejected and halved.
     cooldown : int
-        Accepted steps after a rejection before the step may double again.
+        Accepted steps after a rejection before the step may grow again.
     reuse : int
         Newton iterations that share one factorization (:func:`solve_step`); 1 is full
         Newton, a factorization per iteration.
+    tolerance : float
+        Error control: largest accepted local error estimate ``eta`` of a step
+        (:func:`step_error`); 0 (default) turns it off, leaving only the halving on an
+        indefinite Hessian or a failed Newton solve and the doubling after easy steps.
+    error_floor : float
+        Absolute part of ``eta``'s denominator, in the mass norm (sqrt(kg) m): steps whose
+        motion is far below it (the sheet at rest, the flat state before the onset) are
+        held to ``tolerance * error_floor`` instead of a fraction of their own motion.
     """
 
     first_step: float = 0.01
@@ -241,6 +259,8 @@ class TimeStepOptions:
     max_iterations: int = 25
     cooldown: int = 4
     reuse: int = 8
+    tolerance: float = 0.0
+    error_floor: float = 0.0
 
     def __post_init__(self) -> None:
         if not 0.0 < self.min_step <= self.first_step <= self.max_step:
@@ -248,6 +268,43 @@ class TimeStepOptions:
                              f"{self.min_step}, {self.first_step}, {self.max_step}")
         if self.reuse < 1:
             raise ValueError(f"reuse must be >= 1 iteration per factorization, got {self.reuse}")
+        if not (self.tolerance >= 0.0 and self.error_floor >= 0.0):
+            raise ValueError("tolerance and error_floor must be >= 0, got "
+                             f"{self.tolerance}, {self.error_floor}")
+
+
+#: Safety factor of the step-size formula ``h_new = h min(GROWTH, SAFETY (tol/eta)^(1/(p+1)))``.
+SAFETY = 0.9
+#: Largest growth of the step after an accepted one, and smallest factor after a rejection.
+GROWTH, SHRINK = 2.0, 0.2
+
+
+def step_error(
+    mass: sp.spmatrix, previous: DynamicState, x: np.ndarray, a: np.ndarray, h: float,
+    floor: float = 0.0,
+) -> float:
+    """Local error estimate ``eta`` of the step ``h`` from ``previous`` to ``(x, a)``.
+
+    The implicit position is compared with the cubic Taylor predictor whose jerk is the
+    difference of the two accelerations,
+
+        e = x - (x_n + h v_n + h^2 a_n / 3 + h^2 a / 6),
+
+    which is exact for motion cubic in time, so ``e`` is the scheme's local truncation
+    error to leading order: ``h^2 a_n / 2 + O(h^3)`` for backward Euler, and the
+    Zienkiewicz-Xie estimate ``h^2 (a - a_n) / 12 = O(h^3)`` for average acceleration
+    (docs/dynamics.md).  It is measured relative to the step's motion,
+
+        eta = |e|_M / (|x - x_n|_M + floor),
+
+    so ``eta = O(h^p)`` for a scheme of order ``p`` while the motion dominates the floor.
+    """
+    xn, vn, an = previous.x, previous.v, previous.a
+    e = x - xn - h * vn - (h * h / 3.0) * an - (h * h / 6.0) * a
+    dx = x - xn
+    size = np.sqrt(max(float(e @ (mass @ e)), 0.0))
+    motion = np.sqrt(max(float(dx @ (mass @ dx)), 0.0)) + floor
+    return size / motion if motion > 0.0 else (0.0 if size == 0.0 else np.inf)
 
 
 @dataclass
@@ -262,8 +319,8 @@ class DynamicState:
         Total force ``grad E + M a + c M v`` at ``x`` (the rim reaction).
     time : float
         Time (s).
-    level : int
-        The next step is ``max_step / 2**level``.
+    step : float
+        The next step (s) before it is cut to land on the final time.
     work, dissipated : float
         Rim work and energy dissipated by the damping so far (J).
     energy0 : float
@@ -278,7 +335,7 @@ class DynamicState:
     a: np.ndarray
     force: np.ndarray
     time: float
-    level: int
+    step: float
     work: float = 0.0
     dissipated: float = 0.0
     energy0: float = 0.0
@@ -287,7 +344,7 @@ class DynamicState:
     def arrays(self) -> dict[str, np.ndarray]:
         """The state as named arrays (for ``numpy.savez``)."""
         return {"x": self.x, "v": self.v, "a": self.a, "force": self.force,
-                "time": np.array(self.time), "level": np.array(self.level),
+                "time": np.array(self.time), "step": np.array(self.step),
                 "work": np.array(self.work), "dissipated": np.array(self.dissipated),
                 "energy0": np.array(self.energy0), "calm": np.array(self.calm)}
 
@@ -295,7 +352,7 @@ class DynamicState:
     def from_arrays(cls, data) -> DynamicState:
         """Rebuild from :meth:`arrays` (or an open ``.npz`` holding them)."""
         return cls(np.array(data["x"]), np.array(data["v"]), np.array(data["a"]),
-                   np.array(data["force"]), float(data["time"]), int(data["level"]),
+                   np.array(data["force"]), float(data["time"]), float(data["step"]),
                    float(data["work"]), float(data["dissipated"]), float(data["energy0"]),
                    int(data["calm"]))
 
@@ -313,11 +370,16 @@ class DynamicStep:
     state : DynamicState
         The state after the step (its checkpoint).
     rejected : int
-        Rejected attempts (halvings) before this step was accepted.
+        Rejected attempts before this step was accepted (by the solve or the error).
     rejected_iterations, rejected_factorizations : int
         Newton iterations and factorizations spent in those attempts.
     elastic, kinetic : float
         ``E(x)`` and ``v^T M v / 2`` (J).
+    error : float
+        The step's local error estimate ``eta`` (:func:`step_error`), with or without
+        error control.
+    rejected_error : int
+        Of the ``rejected`` attempts, those that converged but had ``eta > tolerance``.
     """
 
     time: float
@@ -330,6 +392,8 @@ class DynamicStep:
     rejected_factorizations: int
     elastic: float
     kinetic: float
+    error: float = float("nan")
+    rejected_error: int = 0
 
     @property
     def x(self) -> np.ndarray:
@@ -481,12 +545,16 @@ def initial_state(problem: ForceProblem, x0: np.ndarray, options: TimeStepOption
     """The sheet at rest at ``x0`` at time 0, first step ``options.first_step``.
 
     The acceleration is 0 (a ramp with zero initial acceleration starts from rest at a
-    stationary state); the force is ``grad E(x0)``.
+    stationary state); the force is ``grad E(x0)``.  Without error control the first step
+    is rounded up to the nearest ``max_step / 2**k``.
     """
     x0 = np.asarray(x0, dtype=float)
-    level = int(np.ceil(np.log2(options.max_step / options.first_step) - 1e-12))
+    step = options.first_step
+    if not options.tolerance:
+        level = int(np.ceil(np.log2(options.max_step / options.first_step) - 1e-12))
+        step = options.max_step / 2.0 ** max(level, 0)
     zero = np.zeros_like(x0)
-    return DynamicState(x0, zero, zero.copy(), problem.residual(x0), 0.0, max(level, 0),
+    return DynamicState(x0, zero, zero.copy(), problem.residual(x0), 0.0, step,
                         energy0=problem.energy(x0), calm=options.cooldown + 1)
 
 
@@ -536,15 +604,15 @@ def integrate(
     options = options or TimeStepOptions()
     newton = newton or NewtonOptions()
     problem, M, c = potential.problem, potential.mass, potential.damping
-    level, rejected, reason, calm = state.level, 0, "no step tried", state.calm
-    wasted = wasted_factorizations = 0
+    exponent = 1.0 / (potential.scheme.order + 1)
+    step, rejected, reason, calm = state.step, 0, "no step tried", state.calm
+    wasted = wasted_factorizations = rejected_error = 0
     while state.time < t_end * (1 - 1e-12):
-        h_level = options.max_step / 2.0**level
-        if h_level < options.min_step * (1 - 1e-12):
+        if step < options.min_step * (1 - 1e-12):
             raise DynamicsFailure(
                 f"time step below {options.min_step:g} s at t = {state.time:.6g} s: "
                 f"{reason}", state)
-        h = min(h_level, t_end - state.time)
+        h = min(step, t_end - state.time)
         time = state.time + h if h < t_end - state.time else t_end
         load = load_at(time)
         constraint = constraint_at(load)
@@ -552,26 +620,41 @@ def integrate(
         guess = potential.x_tilde + potential.scheme.beta * h * h * state.a
         result = solve_step(potential, guess, constraint, newton, options.max_iterations,
                             options.reuse)
-        if not result.converged:
-            level, rejected, reason, calm = level + 1, rejected + 1, result.reason, 0
+        if result.converged:
+            x = result.x
+            a, v = potential.acceleration(x), potential.velocity(x)
+            error = step_error(M, state, x, a, h, options.error_floor)
+        if not result.converged or (options.tolerance and error > options.tolerance):
+            rejected, calm = rejected + 1, 0
             wasted += result.iterations
             wasted_factorizations += result.factorizations
+            if not result.converged:
+                step, reason = step / 2.0, result.reason
+            elif step <= options.min_step * (1 + 1e-12):
+                step, reason = 0.0, f"local error {error:.3g} above the tolerance"
+            else:
+                rejected_error += 1
+                factor = max(SHRINK, SAFETY * (options.tolerance / error) ** exponent)
+                step, reason = max(h * factor, options.min_step), "local error"
             continue
-        x = result.x
-        a, v = potential.acceleration(x), potential.velocity(x)
         force = potential.residual(x)
         dx = x - state.x
         work = state.work + 0.5 * (state.force + force) @ dx
         dissipated = state.dissipated + 0.5 * c * ((M @ state.v) + (M @ v)) @ dx
         calm += 1
         easy = result.factorizations == 1 and result.iterations <= options.easy_iterations
-        if easy and level > 0 and calm > options.cooldown:
-            level -= 1
-        state = DynamicState(x, v, a, force, time, level, work, dissipated, state.energy0, calm)
-        step = DynamicStep(time, load, h, result, state, rejected, wasted,
-                           wasted_factorizations, problem.energy(x), 0.5 * v @ (M @ v))
-        rejected = wasted = wasted_factorizations = 0
+        grow = easy and calm > options.cooldown
+        if not options.tolerance:
+            if grow and step < options.max_step:
+                step *= 2.0
+        elif h >= step * (1 - 1e-12):  # not the last, shortened step
+            factor = SAFETY * (options.tolerance / error) ** exponent if error > 0 else GROWTH
+            step = min(step * min(factor, GROWTH if grow else 1.0), options.max_step)
+        state = DynamicState(x, v, a, force, time, step, work, dissipated, state.energy0, calm)
+        record = DynamicStep(time, load, h, result, state, rejected, wasted,
+                             wasted_factorizations, problem.energy(x), 0.5 * v @ (M @ v),
+                             error, rejected_error)
+        rejected = wasted = wasted_factorizations = rejected_error = 0
         if on_step is not None:
-            on_step(step)
+            on_step(record)
     return state
-
