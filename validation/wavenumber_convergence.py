@@ -9,7 +9,10 @@ imperfection band 2-30 at 0.01 t, backward Euler) on one mesh, seed and step rul
 - ``n384_seed{0,1,2}``: 16 x 384 (twice the resolution both ways), default steps;
 - ``n192_seed0_half``: 8 x 192 with every step at most ``HALF_STEP`` = 3.125 ms, half the
   6.25 ms at which the default steps settle through the onset and the coarsening (they
-  range over 3.125-100 ms; the table gives each run's range).
+  range over 3.125-100 ms; the table gives each run's range);
+- ``n192_seed0_tol{0.04,0.02,0.01}``: 8 x 192, seed 0, the average-acceleration scheme
+  (second order, no numerical damping; the physical c = 5 1/s stays) with the
+  error-controlled step at ``step_tolerance`` = 0.04, 0.02, 0.01 (docs/dynamics.md).
 
 For each case the table has the final m (sign changes of w on the outer rim, and the
 dominant Fourier mode of w - w0 there), the elastic energy, the largest K/E after the
@@ -17,16 +20,18 @@ onset, the steps, factorizations and Newton iterations, and the CPU seconds of t
 (``time.process_time`` of this process).
 
 Run: ``python -m validation.wavenumber_convergence [--out DIR] [--only CASE ...]
-[--no-run] [--quick]``.  Writes ``DIR/convergence.json``, ``DIR/convergence.csv`` and
-``DIR/convergence.png`` (final m per case, and the Fourier m of w - w0 against Delta);
-each case's run folder is ``DIR/CASE``, and a complete run there with the same scene is
-read instead of rerun (so the study can be continued, or a case run separately with
-``annulus run``).  A case not run (``--only``, ``--no-run``) whose folder holds an
-interrupted or failed run of its scene enters the table as a partial row (its ``status``
-and ``delta_reached``; no part of the seed spread).  Each row also has the m at the
-common contraction ``compare`` (0.075), so partial runs that got past it compare too.
+[--no-run] [--quick] [--compare DELTA]``. Writes ``DIR/convergence.json``,
+``DIR/convergence.csv`` and ``DIR/convergence.png`` (final m per case, and the Fourier m
+of w - w0 against Delta); each case's run folder is ``DIR/CASE``, and a complete run
+there with the same scene is read instead of rerun (so the study can be continued, or a
+case run separately with ``annulus run``). A case not run (``--only``, ``--no-run``)
+whose folder holds an interrupted or failed run of its scene enters the table as a
+partial row (its ``status`` and ``delta_reached``; no part of the seed spread). Each row
+also has the m at the common contraction ``compare`` (0.075, or ``--compare``), so
+partial runs that got past it compare too.
 ``--quick`` runs a small version (2 x 32 and 3 x 48, T = 0.3 s,
-Delta_max = 0.02, seeds 0 and 1) in seconds; its numbers mean nothing about the sheet.
+Delta_max = 0.02, seeds 0 and 1, tolerances 0.1 and 0.05) in seconds; its numbers mean
+nothing about the sheet.
 """
 
 from __future__ import annotations
@@ -50,10 +55,14 @@ BASE = {"w": 0.5, "t": 5e-3, "imperfection": "random", "amplitude": 0.01,
 #: The largest step (s) of the halved-step case: half the 6.25 ms that the default 8 x 192
 #: run's step control settles at through the onset and the coarsening (docs/wavenumber.md).
 HALF_STEP = 0.003125
+#: The error-controlled cases: this scheme (second order, no numerical damping; the
+#: physical c = 5 1/s stays) at each ``step_tolerance``, halving.
+TOLERANCE_SCHEME = "average_acceleration"
+TOLERANCES = (0.04, 0.02, 0.01)
 FULL = {"meshes": {"192": (8, 192), "384": (16, 384)}, "seeds": (0, 1, 2),
-        "half": HALF_STEP, "compare": 0.075, "base": BASE}
+        "half": HALF_STEP, "tolerances": TOLERANCES, "compare": 0.075, "base": BASE}
 QUICK = {"meshes": {"32": (2, 32), "48": (3, 48)}, "seeds": (0, 1), "half": 0.01,
-         "compare": 0.015,
+         "tolerances": (0.1, 0.05), "compare": 0.015,
          "base": {**BASE, "ramp_time": 0.3, "delta_max": 0.02, "output_every": 1000}}
 COLUMNS = ["case", "mesh", "seed", "steps_rule", "status", "delta_reached", "m_sign",
            "m_fourier_dw", "m_sign_compare", "m_fourier_dw_compare", "energy_elastic",
@@ -74,6 +83,9 @@ def cases(study: dict) -> dict[str, dict]:
                                     "max_time_step": study["half"]}
     for name, seed in zip(seeds[1:], study["seeds"][2:], strict=True):
         out[name] = {**out[f"n{coarse}_seed0"], "seed": seed}
+    for tolerance in study["tolerances"]:
+        out[f"n{coarse}_seed0_tol{tolerance:g}"] = {
+            **out[f"n{coarse}_seed0"], "scheme": TOLERANCE_SCHEME, "step_tolerance": tolerance}
     for name, _ in finer:
         for seed in study["seeds"][1:]:
             out[f"n{name}_seed{seed}"] = {**out[f"n{name}_seed0"], "seed": seed}
@@ -125,8 +137,7 @@ def summarize(name: str, scene: Scene, record: dict, cpu: float | None,
     hs = [s["h"] for s in steps]
     return {
         "case": name, "mesh": f"{scene.n_r}x{scene.n_theta}", "seed": scene.seed,
-        "steps_rule": ("default" if scene.max_time_step == Scene.max_time_step
-                       else f"h <= {scene.max_time_step:g} s"),
+        "steps_rule": steps_rule(scene),
         "status": record["status"], "delta_reached": last["delta"], "m_sign": last["m"],
         "m_fourier_dw": last["m_fourier_dw"],
         "m_sign_compare": at[-1]["m"] if reached else None,
@@ -141,6 +152,15 @@ def summarize(name: str, scene: Scene, record: dict, cpu: float | None,
         "h_min": min(hs), "h_max": max(hs), "cpu_s": cpu,
         "history": [[s["delta"], s["m_fourier_dw"], s["m"]] for s in steps],
     }
+
+
+def steps_rule(scene: Scene) -> str:
+    """``default``, the halved-step rule, or the error tolerance and its scheme."""
+    if scene.step_tolerance:
+        return f"tol {scene.step_tolerance:g}, {scene.scheme}"
+    if scene.max_time_step == Scene.max_time_step and scene.scheme == Scene.scheme:
+        return "default"
+    return f"h <= {scene.max_time_step:g} s, {scene.scheme}"
 
 
 def spread(rows: list[dict]) -> dict:
@@ -175,20 +195,25 @@ def plot(rows: list[dict], compare: float, out: Path) -> None:
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4))
     meshes = list(dict.fromkeys(r["mesh"] for r in rows))
+    tolerances = sorted({r["steps_rule"] for r in rows if r["steps_rule"].startswith("tol")})
     for i, row in enumerate(rows):
         x = meshes.index(row["mesh"]) + 0.08 * (row["seed"] - 1)
-        half = row["steps_rule"] != "default"
-        style = {"marker": "s" if half else "o", "color": f"C{row['seed']}",
+        rule = row["steps_rule"]
+        half = rule != "default"
+        if rule in tolerances:  # error-controlled: diamonds, right of the halved step
+            x += 0.45 + 0.1 * tolerances.index(rule)
+        elif half:
+            x += 0.3
+        style = {"marker": "D" if rule in tolerances else "s" if half else "o",
+                 "color": f"C{i}" if rule in tolerances else f"C{row['seed']}",
                  "mfc": "none" if half else None}
-        ax.plot([x + (0.3 if half else 0.0)], [row["m_fourier_dw"]], ls="none", ms=8, **style,
-                label=row["case"])
-        ax.plot([x + (0.3 if half else 0.0)], [row["m_sign"]], ls="none", marker="x",
-                color=style["color"])
+        ax.plot([x], [row["m_fourier_dw"]], ls="none", ms=8, **style, label=row["case"])
+        ax.plot([x], [row["m_sign"]], ls="none", marker="x", color=style["color"])
         delta, m_dw, _ = zip(*row["history"], strict=True)
         bx.semilogx(delta, m_dw, color=f"C{i}", lw=1, drawstyle="steps-post", label=row["case"])
     ax.set_xticks(range(len(meshes)), meshes)
-    ax.set_xlim(-0.5, len(meshes) - 0.2)
-    ax.set_xlabel("mesh (seeds offset; squares: halved steps)")
+    ax.set_xlim(-0.5, len(meshes) + 0.2)
+    ax.set_xlabel("mesh (seeds offset; squares: halved steps; diamonds: error control)")
     ax.set_ylabel("final m (o: Fourier of w - w0, x: sign changes)")
     ax.legend(fontsize=7)
     bx.axvline(compare, color="k", ls=":", lw=1)
@@ -212,8 +237,17 @@ def main(argv: list[str] | None = None) -> int:
                         help="run only these cases (the table lists every run it finds)")
     parser.add_argument("--no-run", action="store_true",
                         help="run nothing: the table and plot of the runs in --out")
+    parser.add_argument("--compare", type=float, default=None, metavar="DELTA",
+                        help="the common contraction of the table's 'compare' columns "
+                        f"(default {FULL['compare']}, quick {QUICK['compare']})")
     args = parser.parse_args(argv)
     study = QUICK if args.quick else FULL
+    if args.compare is not None:
+        if not 0 < args.compare:
+            print(f"wavenumber_convergence: error: --compare must be > 0, got {args.compare}",
+                  file=sys.stderr)
+            return 2
+        study = {**study, "compare": args.compare}
     every = cases(study)
     unknown = sorted(set(args.only or ()) - set(every))
     if unknown:
