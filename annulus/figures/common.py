@@ -178,6 +178,9 @@ def write_outputs(out: Path, name: str, title: str, fig, data: dict,
     """Write ``fig<name>.png``, ``.json`` (data and comparison) and ``.md`` into ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    if size.kinematics != "fvk":  # FvK is the paper-comparison default; say when it is not
+        fig.text(0.99, 0.005, f"{size.kinematics} kinematics", ha="right", va="bottom",
+                 fontsize=7)
     fig.savefig(out / f"fig{name}.png", dpi=120)
     pyplot().close(fig)
     record = {"figure": name, "title": title, "size": size.name,
