@@ -68,8 +68,6 @@ def test_kinematics_key_defaults_to_fvk_and_exact_takes_argyris():
         (["--kinematics", "exakt"], "kinematics must be one of"),
         (["--kinematics", "exact", "--bending", "dkt"], "bending = 'dkt'"),
         (["--kinematics", "exact", "--bending", "morley"], "bending = 'morley'"),
-        (["--kinematics", "exact", "--problem", "lame", "--tension-in", "1.9",
-          "--tension-out", "1"], "problem = 'lame'"),
     ],
 )
 def test_unsupported_exact_combinations_are_refused_before_running(tmp_path, capsys, flags,

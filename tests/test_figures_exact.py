@@ -93,16 +93,15 @@ def test_figure_size_sets_the_kinematics_and_mesh_of_every_run(tmp_path, capsys)
     from annulus.scenes import load_scene
 
     size = replace(QUICK, kinematics="exact", elements_per_wavelength=12)
+    problems = set()
     for name, module in FIGURES.items():
         for case in module.cases(size):
-            if case.get("problem") == "lame":  # refused in exact mode, with its reason
-                with pytest.raises(ValueError, match="problem = 'lame'"):
-                    load_scene(None, case)
-                continue
             scene = load_scene(None, case)
             assert scene.kinematics == "exact", name
+            problems.add(scene.problem)
             if case.get("imperfection", "").startswith("mode"):
                 assert scene.n_theta == 12 * scene.imposed_mode, name
+    assert problems == {"inner-lame", "lame"}  # the Lamé extent figure runs in exact mode too
     # The model-only figure records the size it was made at.
     assert main(["figure", "2b", "--kinematics", "exact", "--elements-per-wavelength", "12",
                  "--out", str(tmp_path)]) == 0

@@ -18,6 +18,11 @@ The derivative DOFs of Argyris are scaled by the mesh size ``h`` (first derivati
 and edge normal derivatives by ``h``, second derivatives by ``h^2``): the state
 vector holds ``h^k d^k u`` so that all its entries are lengths (its measured effect on
 the condition number is in ``docs/exact.md``).
+
+A dead load on the in-plane components (the Lamé scene's rim tensions) enters as the
+work ``f . x`` of a load vector :attr:`ExactProblem.membrane_load` on the stored DOFs
+(:meth:`ExactSpace.rim_load` assembles it): the energy is ``E - f . x``, the residual
+``dE/dx - f``, the tangent is unchanged.
 """
 
 from __future__ import annotations
@@ -28,7 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import reverse_cuthill_mckee
-from skfem import Basis, ElementTriArgyris, MeshTri
+from skfem import Basis, ElementTriArgyris, FacetBasis, LinearForm, MeshTri, asm
 
 from . import _exact_density as density
 from .constraints import AffineConstraint, Reduction
@@ -138,6 +143,23 @@ class ExactSpace:
         out[:, basis.facet_dofs[0]] = np.einsum("iaf,af->if", grad_mid, self.facet_normals())
         return (out / self.scale).ravel()
 
+    def rim_load(self, facets: np.ndarray) -> np.ndarray:
+        """Load vector of a unit dead tension on the boundary ``facets``, on the in-plane DOFs.
+
+        ``f . x[:2 N] = int n . u ds`` over the facets (``n`` the facets' outward normal,
+        ``u = (u_x, u_y)``), FvK's :func:`annulus.scenes.lame.rim_traction` on the scalar
+        Argyris basis, one component at a time.  The vector acts on the stored DOFs: it is
+        scikit-fem's times :attr:`scale` (``f_skfem . u_skfem = (scale f_skfem) . x``).
+
+        Returns
+        -------
+        ndarray
+            ``(2 N,)``: the ``u_x`` block, then the ``u_y`` block.
+        """
+        rim = FacetBasis(self.mesh, self.basis.elem, facets=facets, intorder=INTORDER)
+        blocks = [asm(LinearForm(lambda v, w, a=a: w.n[a] * v), rim) for a in (0, 1)]
+        return np.concatenate([self.scale * block for block in blocks])
+
     def edge_dofs(self, facets: np.ndarray, free_normal_normal: bool = True) -> np.ndarray:
         """Scalar DOFs fixed on a clamped or prescribed edge made of ``facets``.
 
@@ -202,6 +224,8 @@ class ExactProblem:
         self.space = space
         self.relax_steps = int(relax_steps)
         self.material = material
+        #: Dead load on the in-plane stored DOFs ``x[:2 N]`` (N), its work ``f . x``.
+        self.membrane_load = np.zeros(2 * space.n)
         basis = space.basis
         nelems, nqp = basis.dx.shape
         # D[e, q, j, s]: slot s = (d_1, d_2, d_11, d_12, d_22) of local basis function j,
@@ -261,10 +285,10 @@ class ExactProblem:
         return density.stretching(f.v, self._params), density.bending(f.v, self._params)
 
     def energy_parts(self, x: np.ndarray) -> dict[str, float]:
-        """Stretching and bending energy (J); no external work (``work`` is 0)."""
+        """Stretching and bending energy and the work ``f . x`` of the dead load (J)."""
         stretching, bending = self._densities(self.fields(x))
         return {"stretching": float(np.sum(stretching * self._dx)),
-                "bending": float(np.sum(bending * self._dx)), "work": 0.0}
+                "bending": float(np.sum(bending * self._dx)), "work": self._work(x)}
 
     def element_energies(self, x: np.ndarray) -> dict[str, np.ndarray]:
         """Stretching and bending energy of each element (J)."""
@@ -273,12 +297,15 @@ class ExactProblem:
                 "bending": np.sum(bending * self._dx, axis=1)}
 
     def energy(self, x: np.ndarray) -> float:
-        """Total energy ``stretching + bending`` (J)."""
-        return self._energy(self.fields(x))
+        """Total energy ``stretching + bending - work`` (J)."""
+        return self._energy(self.fields(x), x)
 
-    def _energy(self, f: ExactFields) -> float:
+    def _work(self, x: np.ndarray) -> float:
+        return float(self.membrane_load @ x[:self.membrane_load.size])
+
+    def _energy(self, f: ExactFields, x: np.ndarray) -> float:
         stretching, bending = self._densities(f)
-        return float(np.sum((stretching + bending) * self._dx))
+        return float(np.sum((stretching + bending) * self._dx)) - self._work(x)
 
     def residual(self, x: np.ndarray) -> np.ndarray:
         """Gradient ``dE/dx`` with respect to the stored (scaled) DOFs."""
@@ -321,7 +348,7 @@ class ExactProblem:
         eta = np.zeros(columns.size)
         # The fields of each accepted trial serve its energy and the next linearization.
         f = self.fields(x)
-        energy = self._energy(f)
+        energy = self._energy(f, x)
         for _ in range(self.relax_steps):
             v = f.v
             r = T_b.T @ self._residual(v, components=2)
@@ -337,7 +364,7 @@ class ExactProblem:
                 trial = x.copy()
                 trial[inplane] += step * move
                 f_trial = self.fields(trial)
-                energy_trial = self._energy(f_trial)
+                energy_trial = self._energy(f_trial, trial)
                 if energy_trial < energy:
                     break
             else:
@@ -377,12 +404,14 @@ class ExactProblem:
         return entry
 
     def _residual(self, v: np.ndarray, components: int = 3) -> np.ndarray:
-        """Residual of the first ``components`` components (all three, or in-plane)."""
+        """Residual of the first ``components`` components (all three, or in-plane), the
+        dead load included."""
         c = components
         g = density.gradient(v, self._params)[:5 * c].reshape(c, 5, *self._dx.shape) * self._dx
         local = np.einsum("iseq,eqjs->eij", g, self._D)
-        return np.bincount(self._patterns[c].local.ravel(), local.ravel(),
-                           minlength=c * self.space.n)
+        r = np.bincount(self._patterns[c].local.ravel(), local.ravel(), minlength=c * self.space.n)
+        r[:self.membrane_load.size] -= self.membrane_load
+        return r
 
     def _tangent(self, v: np.ndarray, components: int = 3) -> sp.csr_matrix:
         """Tangent of the first ``components`` components (all three, or the in-plane block).

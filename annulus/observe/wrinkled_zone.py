@@ -13,17 +13,19 @@ import numpy as np
 
 import model
 
+from ..engine.material import membrane_stress
 from . import observables as obs
-from .measurements import deformed_points, element_rings, outer_fraction
+from .measurements import deformed_points, element_rings, is_exact, outer_fraction
 
 
 def ring_hoop_means(setup, tensor: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Ring-centre radii and the area-weighted ring means of ``e_theta . tensor . e_theta``.
 
     ``tensor`` is a quadrature-point field ``(2, 2, elements, points)`` of the bending basis,
-    e.g. the membrane stress ``N`` or the strain ``eps`` of ``problem.fields(x)``.
+    e.g. the membrane stress ``N`` or the strain ``eps`` of ``problem.fields(x)`` (in exact
+    mode a field of the Argyris basis).
     """
-    basis = setup.space.bending_basis
+    basis = setup.space.basis if is_exact(setup) else setup.space.bending_basis
     points = basis.mapping.F(basis.X)
     theta = np.arctan2(points[1], points[0])
     c, s = np.cos(theta), np.sin(theta)
@@ -35,7 +37,14 @@ def ring_hoop_means(setup, tensor: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def hoop_stress_profile(setup, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Ring-centre radii and the area-weighted mean hoop stress ``<N_tt>`` (N/m) of each ring."""
+    """Ring-centre radii and the area-weighted mean hoop stress ``<N_tt>`` (N/m) of each ring.
+
+    In exact mode the stress is the plane-stress law on the Green strain (the second
+    Piola-Kirchhoff resultant, on the reference directions).
+    """
+    if is_exact(setup):
+        return ring_hoop_means(setup, membrane_stress(setup.problem.fields(x).strain,
+                                                      setup.scene.material))
     return ring_hoop_means(setup, setup.problem.fields(x).N)
 
 
@@ -74,7 +83,10 @@ def measure_lame(setup, x: np.ndarray, tau: float) -> dict:
     theta = np.linspace(0.0, 2 * np.pi, inner.shape[1], endpoint=False)
     energies = {k: setup.copies * v for k, v in setup.problem.element_energies(x).items()}
     share = outer_fraction(setup)
-    u, _ = setup.space.split(x)
+    if is_exact(setup):
+        work = setup.problem.energy_parts(x)["work"]
+    else:
+        work = setup.problem.membrane_load @ setup.space.split(x)[0]
     predictions = {"extent_lame": None, "extent_tension_field": None}
     if model.lame.threshold(scene.w) <= tau <= model.lame.collapse_ratio(scene.w):
         predictions["extent_tension_field"] = float(model.lame.extent_tension_field(tau, scene.w))
@@ -94,5 +106,5 @@ def measure_lame(setup, x: np.ndarray, tau: float) -> dict:
             "bending_outer": float((energies["bending"] * share).sum()),
             "stretching_outer": float((energies["stretching"] * share).sum()),
         },
-        "work": float(setup.copies * setup.problem.membrane_load @ u),
+        "work": float(setup.copies * work),
     }

@@ -7,9 +7,11 @@
 - :mod:`~annulus.scenes.inner_lame` -- the inner-Lamé rim conditions and :class:`InnerLame`,
 - :mod:`~annulus.scenes.lame` -- the classical Lamé problem (rim tensions),
 - :mod:`~annulus.scenes.buckling` -- linear buckling of the flat state, ``Delta_c(m)``,
-- :mod:`~annulus.scenes.exact_sheet` -- the inner-Lamé scene in geometrically exact kinematics.
+- :mod:`~annulus.scenes.exact_sheet` -- the inner-Lamé scene in geometrically exact kinematics,
+- :mod:`~annulus.scenes.exact_lame` -- the Lamé problem in geometrically exact kinematics.
 """
 
+from .exact_lame import ExactLame
 from .exact_sheet import ExactInnerLame
 from .inner_lame import InnerLame
 from .lame import Lame
@@ -18,11 +20,11 @@ from .scene import MIN_ELEMENTS_PER_WAVELENGTH, ONE_PERCENT_RESOLUTION, Scene, l
 
 def discretize(scene: Scene) -> InnerLame | Lame:
     """The discretized problem of ``scene``: :class:`Lame`, :class:`InnerLame` or, with
-    ``kinematics = "exact"``, :class:`ExactInnerLame`."""
+    ``kinematics = "exact"``, :class:`ExactLame` and :class:`ExactInnerLame`."""
     if scene.kinematics == "exact":
-        return ExactInnerLame(scene)
+        return ExactLame(scene) if scene.problem == "lame" else ExactInnerLame(scene)
     return Lame(scene) if scene.problem == "lame" else InnerLame(scene)
 
 
-__all__ = ["ExactInnerLame", "InnerLame", "Lame", "MIN_ELEMENTS_PER_WAVELENGTH",
+__all__ = ["ExactInnerLame", "ExactLame", "InnerLame", "Lame", "MIN_ELEMENTS_PER_WAVELENGTH",
            "ONE_PERCENT_RESOLUTION", "Scene", "discretize", "load_scene"]

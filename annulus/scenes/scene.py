@@ -291,9 +291,6 @@ class Scene:
         if self.kinematics == "fvk":
             return
         refused = [
-            (self.problem != "inner-lame", f"problem = {self.problem!r}: its dead-load rim "
-             "tensions need a work term the exact energy does not have (docs/exact.md); exact "
-             "mode runs the inner-lame problem"),
             (self.bending != "argyris", f"bending = {self.bending!r} is an FvK deflection "
              "element; exact mode puts every component in Argyris (bending = 'argyris')"),
             (self.membrane_order != 3, "membrane_order belongs to FvK's membrane space; exact "
