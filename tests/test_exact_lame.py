@@ -103,6 +103,19 @@ def test_dead_load_enters_energy_and_residual(rng):
     assert np.all(difference[load.size:] == 0.0)
 
 
+def test_relax_balances_the_in_plane_load():
+    """From the unloaded flat state, ``relax`` (Newton on the in-plane block, the load in its
+    energy and residual) brings the in-plane residual to 9e-12 of the load's (measured)."""
+    setup = ExactLame(lame_scene(tension_in=0.01, tension_out=0.01))
+    constraint = setup.constraint(1.2)
+    y = constraint.restrict(setup.reference_state())
+    before = constraint.reduce(setup.problem.residual(constraint.expand(y)))
+    columns, eta = setup.problem.relax(constraint.expand(y), constraint)
+    y[columns] += eta
+    after = constraint.reduce(setup.problem.residual(constraint.expand(y)))
+    assert np.abs(after[columns]).max() < 1e-9 * np.abs(before[columns]).max()
+
+
 def test_flat_state_under_tensions_is_the_classical_lame_solution():
     """Small tensions (T / Y = 1.1e-5): the flat state is Lamé's ``u_r = r (N_tt - nu N_rr) / Y``
     to the polygonal rim's error (0.57 % measured at 3 x 24; FvK's P3 0.65 %), exact and
