@@ -616,10 +616,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     defaults = {**Scene().to_dict(), **default_scene_table()}
     run = commands.add_parser(
-        "run", help="run an inner-Lame scene (default: the packaged one)",
-        description="Run an inner-Lame scene. Flags override the scene file, which overrides "
-        "the packaged default scene (defaults shown); lengths are in inner radii (1 m), "
-        "SI units otherwise.")
+        "run", help="run a scene: inner Lame (default, the packaged one) or Lame",
+        description="Run a scene (inner Lame by default, or --problem lame). Flags override "
+        "the scene file, which overrides the packaged default scene (defaults shown); lengths "
+        "are in inner radii (1 m), SI units otherwise.")
     run.add_argument("scene", nargs="?", default=None, help="scene file (TOML)")
     for key, (kind, text) in _RUN_FLAGS.items():
         flag = "--" + key.replace("_", "-")
