@@ -174,7 +174,7 @@ def test_reused_factorization_gives_the_full_newton_result():
         assert np.linalg.norm(a.x - b.x) < 1e-6 * np.linalg.norm(a.x)
 
 
-def test_dynamic_run_records_and_resumes(tmp_path):
+def test_dynamic_run_records_and_resumes(tmp_path, interrupt_after):
     """A short run writes every per-step field; an interrupted run resumes to the same result."""
     scene = load_scene(None, SMALL)
     reference = run_scene(scene, tmp_path / "reference")
@@ -198,15 +198,7 @@ def test_dynamic_run_records_and_resumes(tmp_path):
     assert all(f'file="{f}"' in series and (folder / f).exists() for f in frames)
     assert (folder / "wavenumber.png").exists() and (folder / "energies_time.png").exists()
 
-    seen = []
-
-    def stop_after_seven(step, measured):
-        seen.append(step)
-        if len(seen) == 7:
-            raise KeyboardInterrupt
-
-    with pytest.raises(KeyboardInterrupt):
-        run_scene(scene, tmp_path / "killed", progress=stop_after_seven)
+    interrupt_after(scene, tmp_path / "killed", 7)
     record, _ = load_checkpoint(tmp_path / "killed")
     assert record["status"] == "running" and len(record["steps"]) == 7
     assert main(["run", "--resume", str(tmp_path / "killed")]) == 0  # with the progress bar

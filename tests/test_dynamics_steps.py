@@ -127,22 +127,14 @@ SMALL = {"w": 0.5, "t": 5e-3, "n_r": 2, "n_theta": 32, "imperfection": "random",
          "step_tolerance": 0.1}
 
 
-def test_error_controlled_run_resumes_to_the_uninterrupted_result(tmp_path):
+def test_error_controlled_run_resumes_to_the_uninterrupted_result(tmp_path, interrupt_after):
     scene = load_scene(None, SMALL)
     reference = run_scene(scene, tmp_path / "reference")
     steps = reference["steps"]
     assert reference["status"] == "complete"
     assert all(s["step_error"] <= SMALL["step_tolerance"] for s in steps)
     assert len({s["h"] for s in steps}) > 5  # the step varies continuously
-    seen = []
-
-    def stop(step, measured):
-        seen.append(step)
-        if len(seen) == 12:
-            raise KeyboardInterrupt
-
-    with pytest.raises(KeyboardInterrupt):
-        run_scene(scene, tmp_path / "killed", progress=stop)
+    interrupt_after(scene, tmp_path / "killed", 12)
     record, state = load_checkpoint(tmp_path / "killed")
     assert len(record["steps"]) == 12 and state.step > 0
     assert main(["run", "--resume", str(tmp_path / "killed"), "--quiet"]) == 0

@@ -111,7 +111,7 @@ def test_energy_balance_closes_in_exact_kinematics():
     assert error < 1e-4 * work, (error, work)
 
 
-def test_exact_dynamic_run_records_and_resumes(tmp_path):
+def test_exact_dynamic_run_records_and_resumes(tmp_path, interrupt_after):
     """``annulus run --protocol dynamic --kinematics exact`` completes with the dynamic keys;
     interrupted after three steps and resumed, it reaches the same final state."""
     scene = load_scene(None, SMALL)
@@ -124,15 +124,7 @@ def test_exact_dynamic_run_records_and_resumes(tmp_path):
         assert all(key in s for s in steps), key
     assert all(s["kinetic_ratio"] > 0 for s in steps)
     assert "alpha_in" in steps[-1] and (tmp_path / "reference" / "series.pvd").exists()
-    seen = []
-
-    def stop_after_three(step, measured):
-        seen.append(step)
-        if len(seen) == 3:
-            raise KeyboardInterrupt
-
-    with pytest.raises(KeyboardInterrupt):
-        run_scene(scene, tmp_path / "killed", progress=stop_after_three)
+    interrupt_after(scene, tmp_path / "killed", 3)
     record, _ = load_checkpoint(tmp_path / "killed")
     assert len(record["steps"]) == 3
     assert main(["run", "--resume", str(tmp_path / "killed"), "--quiet"]) == 0

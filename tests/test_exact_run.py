@@ -194,7 +194,7 @@ def test_slope_warning_names_the_limit_of_each_kinematics():
     assert validity.warnings(load_scene(None, {"kinematics": "exact"}), shallow) == []
 
 
-def test_interrupted_exact_run_resumes_to_the_uninterrupted_result(tmp_path):
+def test_interrupted_exact_run_resumes_to_the_uninterrupted_result(tmp_path, interrupt_after):
     """Ctrl-C after the second accepted step, then ``annulus run --resume``: the same steps,
     energies and final state as one uninterrupted run (to round-off)."""
     from annulus.simulation import run_scene
@@ -204,14 +204,8 @@ def test_interrupted_exact_run_resumes_to_the_uninterrupted_result(tmp_path):
     reference = run_scene(scene, tmp_path / "reference")
     assert reference["status"] == "complete" and len(reference["steps"]) >= 4
 
-    def stop_after_two(step, measured, seen=[]):  # noqa: B006 (counts the calls)
-        seen.append(step)
-        if len(seen) == 2:
-            raise KeyboardInterrupt
-
     folder = tmp_path / "interrupted"
-    with pytest.raises(KeyboardInterrupt):
-        run_scene(scene, folder, progress=stop_after_two)
+    interrupt_after(scene, folder, 2)
     partial = json.loads((folder / "result.json").read_text())
     assert partial["status"] == "interrupted" and len(partial["steps"]) == 2
     assert main(["run", "--resume", str(folder), "--quiet"]) == 0
