@@ -71,10 +71,10 @@ def mass_matrix(
     scipy.sparse.csr_matrix
         Symmetric positive semidefinite ``(space.size, space.size)`` matrix, in kg.
     """
-    if not density > 0.0:
-        raise ValueError(f"density must be > 0 (kg/m^3), got {density}")
     if isinstance(space, ExactSpace):
         return exact_mass_matrix(space, material, density, inplane)
+    if not density > 0.0:
+        raise ValueError(f"density must be > 0 (kg/m^3), got {density}")
     ub, wb = space.membrane_basis, space.bending_basis
     # Products of two basis functions need twice their order to be integrated exactly.
     order = 2 * max(space.membrane_order, 2)

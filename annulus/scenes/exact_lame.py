@@ -19,7 +19,7 @@ import numpy as np
 from ..engine.constraints import AffineConstraint, Constraints
 from .exact_sheet import VALUE, ExactInnerLame, substitute
 from .inner_lame import tie_direction
-from .lame import Lame
+from .lame import Lame, gauge_points
 from .scene import Scene
 
 
@@ -36,10 +36,11 @@ class ExactLame(ExactInnerLame):
         The inputs, with ``kinematics = "exact"``; ``tension_in`` and ``tension_out`` in N/m.
     """
 
-    # The path from tau = 0 and its start are FvK's: they only call constraint,
-    # reference_state and the problem.
+    # The path from tau = 0, its start and the rim tractions are FvK's: they only call
+    # constraint, reference_state and the problem's membrane_load.
     initial_state = Lame.initial_state
     follow = Lame.follow
+    set_tension_ratio = Lame.set_tension_ratio
 
     def __init__(self, scene: Scene) -> None:
         super().__init__(scene)
@@ -57,10 +58,8 @@ class ExactLame(ExactInnerLame):
         """Tie ``u . e_theta = 0`` at the gauge vertices; return the tied DOFs' definitions."""
         nodes = self.rim_nodes
         theta = np.arctan2(self.mesh.p[1, nodes], self.mesh.p[0, nodes]) % (2 * np.pi)
-        targets = (0.5 * self.angle,) if self.copies > 1 else (0.0, 0.5 * np.pi, np.pi)
         defined = {}
-        for target in targets:
-            i = int(np.argmin(np.abs(np.angle(np.exp(1j * (theta - target))))))
+        for i in gauge_points(theta, self.angle, self.copies):
             ux, uy = (int(self.space.dofs(k, [self.space.basis.nodal_dofs[VALUE, nodes[i]]])[0])
                       for k in "xy")
             a, b = -np.sin(theta[i]), np.cos(theta[i])  # u_theta = a u_x + b u_y = 0
@@ -68,12 +67,6 @@ class ExactLame(ExactInnerLame):
             master, own, other = (uy, a, b) if slave == ux else (ux, b, a)
             defined[slave] = (np.array([master]), np.array([-other / own]), 0.0)
         return defined
-
-    def set_tension_ratio(self, tau: float) -> None:
-        """Apply ``T_in = tau T_out`` on the inner rim and ``T_out`` on the outer rim."""
-        T_out = self.scene.tension_out
-        self.problem.membrane_load = T_out * (tau * self.unit_traction_in
-                                              + self.unit_traction_out)
 
     def constraint(self, tau: float) -> AffineConstraint:
         """The scene at tension ratio ``tau``: sets the rim tractions, returns the gauge.

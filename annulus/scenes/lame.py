@@ -30,6 +30,17 @@ from .inner_lame import tie_direction
 from .sheet import AnnularSheet
 
 
+def gauge_points(theta: np.ndarray, angle: float, copies: int) -> list[int]:
+    """Indices into ``theta`` (rim points' angles) of the rotation-gauge points.
+
+    The points nearest theta = 0, pi/2 and pi on the full annulus; on a sector of opening
+    ``angle`` (``copies > 1``) the one nearest its middle.
+    """
+    targets = (0.5 * angle,) if copies > 1 else (0.0, 0.5 * np.pi, np.pi)
+    return [int(np.argmin(np.abs(np.angle(np.exp(1j * (theta - target))))))
+            for target in targets]
+
+
 @LinearForm
 def rim_traction(v, w):
     """Work of a unit tension on a rim, ``int n . v ds`` (``n``: outward normal)."""
@@ -62,10 +73,8 @@ class Lame(AnnularSheet):
         ub = self.space.membrane_basis
         ux, uy = self.inner_u[0], self.inner_u[1]
         theta = np.arctan2(ub.doflocs[1, ux], ub.doflocs[0, ux]) % (2 * np.pi)
-        targets = (0.5 * self.angle,) if self.copies > 1 else (0.0, 0.5 * np.pi, np.pi)
         tied = set()
-        for target in targets:
-            i = int(np.argmin(np.abs(np.angle(np.exp(1j * (theta - target))))))
+        for i in gauge_points(theta, self.angle, self.copies):
             # u_theta = -sin(theta) u_x + cos(theta) u_y = 0
             tied.add(tie_direction(constraints, int(ux[i]), int(uy[i]), -np.sin(theta[i]),
                                    np.cos(theta[i]), 0.0))
