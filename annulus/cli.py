@@ -332,6 +332,7 @@ _RUN_FLAGS = {
     "scheme": (str, "'backward_euler' or 'average_acceleration', dynamic protocol"),
     "step_tolerance": (float, "local error per time step, 0 = off (docs/dynamics.md)"),
     "dynamic_until": (float, "hybrid: dynamics up to this Delta, then quasi-static"),
+    "end_delta": (float, "dynamic: end the run at this Delta of the unchanged ramp"),
     "bending": (str, "bending element: 'morley', 'dkt' or 'argyris' (docs/elements.md)"),
     "kinematics": (str, "'fvk' or 'exact' (geometrically exact, docs/exact.md)"),
 }

@@ -417,7 +417,8 @@ def run_dynamic(
     motion integrated implicitly (:func:`annulus.solve.dynamics.integrate`).  With
     ``dynamic_until < delta_max`` (the hybrid) dynamics stops when Delta reaches it, the
     state is minimized statically at that Delta (the hand-off, recorded in ``handoff``) and
-    the quasi-static path (:meth:`InnerLame.follow`) continues to ``delta_max``.  Arguments
+    the quasi-static path (:meth:`InnerLame.follow`) continues to ``delta_max``; with
+    ``end_delta < delta_max`` the run ends when Delta reaches ``end_delta``.  Arguments
     and the returned record are those of :func:`run_scene`; checkpoints are written after
     every step and ``resume`` continues either stage exactly.
     """
@@ -435,8 +436,9 @@ def run_dynamic(
                               tolerance=scene.step_tolerance, error_floor=floor)
     newton = NewtonOptions(energy_scale=1e-6 * scene.material.B)
     hybrid = scene.dynamic_until < scene.delta_max
+    end = min(scene.dynamic_until, scene.end_delta, scene.delta_max)
     t_stop = scene.ramp_time * (
-        smooth_step_inverse(scene.dynamic_until / scene.delta_max) if hybrid else 1.0)
+        smooth_step_inverse(end / scene.delta_max) if end < scene.delta_max else 1.0)
     if resume is None:
         record = {"schema": io.SCHEMA, "status": "running", "reason": "",
                   "params": scene.to_dict(), "steps": [], "snaps": [], "handoff": None,

@@ -94,6 +94,7 @@ ID_DEFAULTS = {
     "min_time_step": 1e-06,
     "inplane_inertia": False,
     "dynamic_until": 1.0,
+    "end_delta": 1.0,
     "output_every": 10,
     "kinematics": "fvk",
     "noise": 0.0,

@@ -210,6 +210,26 @@ def test_dynamic_run_records_and_resumes(tmp_path, interrupt_after):
     assert np.array_equal(a, b)
 
 
+def test_end_delta_ends_the_run_on_the_same_ramp(tmp_path):
+    """A run to ``end_delta`` is the first part of the run to ``delta_max``, bit for bit."""
+    full = run_scene(load_scene(None, SMALL), tmp_path / "full")
+    early = run_scene(load_scene(None, {**SMALL, "end_delta": 0.015}), tmp_path / "early")
+    assert early["status"] == "complete"
+    t_end = SMALL["ramp_time"] * smooth_step_inverse(0.015 / SMALL["delta_max"])
+    *before, last = early["steps"]
+    assert last["time"] == pytest.approx(t_end) and last["delta"] == pytest.approx(0.015)
+    assert 3 <= len(before) < len(full["steps"])
+    for a, b in zip(before, full["steps"], strict=False):
+        assert (a["time"], a["delta"], a["energy_elastic"]) == (
+            b["time"], b["delta"], b["energy_elastic"])
+
+
+@pytest.mark.parametrize("extra", [{"protocol": "static"}, {"dynamic_until": 0.01}])
+def test_end_delta_only_ends_a_fully_dynamic_run(extra):
+    with pytest.raises(ValueError, match="end_delta"):
+        load_scene(None, {**SMALL, "end_delta": 0.015, **extra})
+
+
 def _dynamic_step(time, ratio, max_dw, m=6, m_fourier_dw=6, full=False):
     step = {"stage": "dynamic", "time": time, "delta": 0.1 * time, "kinetic_ratio": ratio,
             "max_dw": max_dw, "m": m, "m_fourier_dw": m_fourier_dw}

@@ -139,6 +139,10 @@ class Scene:
     dynamic_until : float
         Hybrid protocol: dynamics until Delta reaches this value, then quasi-static path
         following to ``delta_max``; the default 1 exceeds any ``delta_max`` (fully dynamic).
+    end_delta : float
+        Dynamic protocol: the run ends when Delta reaches this value, on the unchanged ramp
+        ``delta_max s(t / ramp_time)`` (so a run to ``end_delta`` is the first part of the
+        run to ``delta_max``); the default 1 exceeds any ``delta_max`` (the ramp's end).
     output_every : int
         Full measurements and a ParaView frame every this many time steps (and at the end).
     kinematics : str
@@ -184,6 +188,7 @@ class Scene:
     step_tolerance: float = 0.0
     inplane_inertia: bool = False
     dynamic_until: float = 1.0
+    end_delta: float = 1.0
     output_every: int = 10
     kinematics: str = "fvk"
 
@@ -318,6 +323,12 @@ class Scene:
                 f"step_tolerance must be in [0, 1) (0: off), got {self.step_tolerance}")
         if self.dynamic_until <= 0:
             raise ValueError(f"dynamic_until must be > 0, got {self.dynamic_until}")
+        if self.end_delta <= 0:
+            raise ValueError(f"end_delta must be > 0, got {self.end_delta}")
+        if self.end_delta < self.delta_max and (
+                self.protocol != "dynamic" or self.dynamic_until < self.delta_max):
+            raise ValueError("end_delta < delta_max ends a fully dynamic run early; with the "
+                             "static protocol or a hybrid (dynamic_until) lower delta_max")
         if self.output_every < 1:
             raise ValueError(f"output_every must be >= 1, got {self.output_every}")
 
