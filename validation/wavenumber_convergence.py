@@ -106,7 +106,7 @@ def run_case(name: str, overrides: dict, out: Path, compare: float,
     """
     scene = load_scene(None, overrides)
     folder = out / name
-    record, cpu = _finished(folder, scene, partial=not run), None
+    record, cpu = finished_record(folder, scene, partial=not run), None
     if record is None and not run:
         return None
     if record is None:
@@ -120,7 +120,7 @@ def run_case(name: str, overrides: dict, out: Path, compare: float,
     return summarize(name, scene, record, cpu, compare)
 
 
-def _finished(folder: Path, scene: Scene, partial: bool = False) -> dict | None:
+def finished_record(folder: Path, scene: Scene, partial: bool = False) -> dict | None:
     """The record of a complete run of ``scene`` in ``folder`` (any run, if partial)."""
     path = folder / "result.json"
     if not path.exists():
