@@ -20,8 +20,11 @@ def test_the_cases_of_the_full_study():
     tolerances = [f"n192_seed0_tol{t:g}" for t in study.TOLERANCES]
     assert sorted(cases) == sorted(["n192_seed0", "n192_seed1", "n192_seed2", "n192_seed0_half",
                                     "n384_seed0", "n384_seed1", "n384_seed2", *tolerances,
-                                    "n192_seed1_tol0.04", "n192_seed2_tol0.04"])
+                                    "n192_seed1_tol0.04", "n192_seed2_tol0.04",
+                                    "n384_seed0_tol0.04"])
     assert cases["n192_seed2_tol0.04"] == {**cases["n192_seed0_tol0.04"], "seed": 2}
+    assert cases["n384_seed0_tol0.04"] == {**cases["n192_seed0_tol0.04"], "n_r": 16,
+                                           "n_theta": 384}
     assert (cases["n384_seed2"]["n_r"], cases["n384_seed2"]["n_theta"]) == (16, 384)
     assert cases["n192_seed0_half"]["max_time_step"] == study.HALF_STEP
     assert [cases[name]["step_tolerance"] for name in tolerances] == [0.04, 0.02, 0.01]

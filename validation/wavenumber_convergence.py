@@ -14,7 +14,9 @@ imperfection band 2-30 at 0.01 t, backward Euler) on one mesh, seed and step rul
   (second order, no numerical damping; the physical c = 5 1/s stays) with the
   error-controlled step at ``step_tolerance`` = 0.04, 0.02, 0.01 (docs/dynamics.md).
 - ``n192_seed{1,2}_tol0.04``: the same at the loosest tolerance with seeds 1 and 2, the
-  seed spread at a converged time step.
+  seed spread at a converged time step;
+- ``n384_seed0_tol0.04``: 16 x 384 at the loosest tolerance, the mesh at a converged
+  time step.
 
 For each case the table has the final m (sign changes of w on the outer rim, and the
 dominant Fourier mode of w - w0 there), the elastic energy, the largest K/E after the
@@ -91,6 +93,10 @@ def cases(study: dict) -> dict[str, dict]:
     loosest = f"n{coarse}_seed0_tol{study['tolerances'][0]:g}"
     for seed in study["seeds"][1:]:  # the seed spread at the loosest (cheapest) tolerance
         out[loosest.replace("seed0", f"seed{seed}")] = {**out[loosest], "seed": seed}
+    for name, _ in finer:  # the mesh at the loosest tolerance
+        out[loosest.replace(coarse, name, 1)] = {
+            **out[f"n{name}_seed0"], "scheme": TOLERANCE_SCHEME,
+            "step_tolerance": study["tolerances"][0]}
     for name, _ in finer:
         for seed in study["seeds"][1:]:
             out[f"n{name}_seed{seed}"] = {**out[f"n{name}_seed0"], "seed": seed}
