@@ -316,6 +316,7 @@ _RUN_FLAGS = {
     "amplitude": (float, "imperfection amplitude (units of t)"),
     "noise": (float, "random field (units of t) added to a 'mode M', 'eigen' or 'none' start"),
     "seed": (int, "seed of the random imperfection (>= 0)"),
+    "random_weights": (str, "'normal' or 'equal' weights of the random series"),
     "n_r": (int, "element rows across the width"),
     "n_theta": (int, "element columns around the full circle"),
     "grading": (float, "radial grading toward the inner rim, in [0, 1)"),

@@ -71,6 +71,7 @@ ID_DEFAULTS = {
     "seed": 0,
     "mode_band": [2, 40],
     "spectral_slope": 0.0,
+    "random_weights": "normal",
     "n_r": 10,
     "n_theta": 192,
     "grading": 0.0,

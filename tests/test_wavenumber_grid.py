@@ -19,7 +19,7 @@ ONLY = ["t0.005_w0.5_seed0", "t0.0025_w0.5_seed0", "t0.005_w1_seed0", "t0.005_w0
 
 def test_the_cases_of_the_full_grid():
     cases = study.cases(study.FULL)
-    assert len(cases) == 5 * 3 + 2 + 2
+    assert len(cases) == 5 * 3 + 2 + 2 + 4
     for (t, w, n_r, n_theta) in study.POINTS:
         for seed in (0, 1, 2):
             case = cases[f"t{t:g}_w{w:g}_seed{seed}"]
@@ -27,7 +27,11 @@ def test_the_cases_of_the_full_grid():
             assert case["n_r"] == n_r == round(16 * w) and n_theta in (192, 288, 384)
     assert all(c["end_delta"] == 0.05 and c["delta_max"] == 0.1 and c["mode_band"] == [2, 60]
                and c["step_tolerance"] == 0.04 for c in cases.values())
+    normal = [name for name in cases if name.startswith("normal_")]
+    assert all(cases[name]["random_weights"] == "normal" for name in normal)
+    assert all(c["random_weights"] == "equal" for n, c in cases.items() if n not in normal)
     centre = cases["t0.005_w0.5_seed0"]
+    assert cases["normal_t0.005_w0.5_seed0"] == {**centre, "random_weights": "normal"}
     assert cases["ramp4_seed0"] == {**centre, "ramp_time": 4.0}
     assert cases["damping0_seed0"] == {**centre, "damping": 0.0}
 
@@ -71,8 +75,8 @@ def test_delta_exponent():
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("grid")
-    only = [name for name in study.cases(study.QUICK) if name.endswith(("w0.5_seed0",
-            "w1_seed0")) or name == "t0.005_w0.5_seed1"]
+    only = [name for name in study.cases(study.QUICK) if name.startswith("t") and name.endswith(
+            ("w0.5_seed0", "w1_seed0")) or name == "t0.005_w0.5_seed1"]
     assert study.main(["--quick", "--out", str(out), "--only", *only]) == 0
     return out, only
 

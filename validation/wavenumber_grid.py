@@ -7,10 +7,13 @@ time T and the damping c.  Every case is one ``annulus run`` with the settings a
 medium scene's m is converged in the time step and spread 14-15 over three seeds
 (docs/wavenumber.md, "Convergence in the time step"): average acceleration,
 ``step_tolerance`` 0.04, c = 5 1/s, the rim ramped to Delta_max = 0.1 over T = 2 s, full
-annulus, ``random`` imperfection at 0.01 t.  Two changes, both for the grid:
+annulus, ``random`` imperfection at 0.01 t.  Three changes, all for the grid:
 
 - the band of the random start is 2-60 (the medium study's 2-30 ends just above its onset
   mode, 23-29, and would cap a thinner or narrower sheet's finer onset);
+- its weights are equal (``random_weights = "equal"``, random phases): with the default
+  normal weights one k dominates a seed's start (seed 0: k = 14, twice the next in 2-30),
+  and the final m of seed 0 is that k at every point run (the ``normal_*`` cases);
 - every run ends at Delta = 0.05 (``end_delta``: the first half of the same ramp, step for
   step).  On the medium scene the Fourier m of w - w0 at Delta = 0.05 equals the one at
   Delta = 0.1 in all three seeds (14, 14, 15), and half the ramp is half the cost.
@@ -19,7 +22,8 @@ The grid is a cross through the medium scene (t = 5e-3, w = 0.5): t = 2.5e-3 and
 w = 0.5 (the paper's thickest two, 2.67e-3 and 1.33e-3, rounded to halvings), w = 0.25 and 1
 at t = 5e-3; n_r = 16 w (the medium scene's radial spacing) and n_theta = 192, 288 or 384
 so that the finer onset wrinkles keep about as many elements as the medium scene's.  At the
-centre, seed 0 is also run at T = 1 and 4 s and at c = 0 and 20 1/s.
+centre, seed 0 is also run at T = 1 and 4 s and at c = 0 and 20 1/s, and seed 0 of the first
+four points with the default normal weights (``normal_*``, outside the fit).
 
 For each case the table has the m at Delta = 0.05 (sign changes of w on the outer rim; the
 dominant Fourier mode of w - w0 there), the m at Delta = 0.025, the energy, the kinetic
@@ -56,20 +60,23 @@ from annulus.scenes.scene import load_scene
 from annulus.sweep import case_id, run_sweep
 from validation.wavenumber_convergence import finished_record, run_case, summarize
 
-#: The grid protocol: the medium study's converged settings, the 2-60 band, ended at 0.05.
+#: The grid protocol: the medium study's converged settings, the 2-60 band with equal
+#: weights, ended at 0.05.
 BASE = {"imperfection": "random", "amplitude": 0.01, "mode_band": [2, 60],
-        "delta_max": 0.1, "end_delta": 0.05, "protocol": "dynamic", "ramp_time": 2.0,
-        "damping": 5.0, "scheme": "average_acceleration", "step_tolerance": 0.04}
+        "random_weights": "equal", "delta_max": 0.1, "end_delta": 0.05, "protocol": "dynamic",
+        "ramp_time": 2.0, "damping": 5.0, "scheme": "average_acceleration",
+        "step_tolerance": 0.04}
 #: (t, w, n_r, n_theta) of the cross; the first is the centre.
 POINTS = ((5e-3, 0.5, 8, 192), (2.5e-3, 0.5, 8, 288), (1.25e-3, 0.5, 8, 384),
           (5e-3, 0.25, 4, 288), (5e-3, 1.0, 16, 192))
 FULL = {"points": POINTS, "seeds": (0, 1, 2), "ramp_times": (1.0, 4.0),
-        "dampings": (0.0, 20.0), "base": BASE, "early": 0.025}
+        "dampings": (0.0, 20.0), "normal": POINTS[:4], "base": BASE, "early": 0.025}
 QUICK = {"points": ((5e-3, 0.5, 2, 32), (2.5e-3, 0.5, 2, 48), (5e-3, 1.0, 2, 32)),
          "seeds": (0, 1), "ramp_times": (0.6,), "dampings": (0.0,), "early": 0.005,
+         "normal": ((5e-3, 0.5, 2, 32),),
          "base": {**BASE, "ramp_time": 0.3, "delta_max": 0.02, "end_delta": 0.01,
                   "mode_band": [2, 12], "output_every": 1000}}
-COLUMNS = ["case", "t", "w", "mesh", "seed", "ramp_time", "damping", "status",
+COLUMNS = ["case", "t", "w", "mesh", "seed", "ramp_time", "damping", "random_weights", "status",
            "delta_reached", "m_sign", "m_fourier_dw", "m_sign_early", "m_fourier_dw_early",
            "energy_elastic", "kinetic_max_after_onset", "onset_delta", "steps",
            "factorizations", "cpu_s"]
@@ -91,6 +98,9 @@ def cases(study: dict) -> dict[str, dict]:
                 out[f"ramp{ramp:g}_seed{seed}"] = point(*centre, seed, ramp_time=ramp)
             for damping in study["dampings"]:
                 out[f"damping{damping:g}_seed{seed}"] = point(*centre, seed, damping=damping)
+    for t, w, n_r, n_theta in study["normal"]:  # the default weights: the leak of seed 0's peak
+        out[f"normal_t{t:g}_w{w:g}_seed0"] = point(t, w, n_r, n_theta, 0,
+                                                   random_weights="normal")
     return out
 
 
@@ -111,14 +121,15 @@ def row(name: str, overrides: dict, out: Path, early: float, run: bool,
         return None
     return {**summary, "t": overrides["t"], "w": overrides["w"],
             "ramp_time": overrides["ramp_time"], "damping": overrides["damping"],
+            "random_weights": overrides["random_weights"],
             "m_sign_early": summary["m_sign_compare"],
             "m_fourier_dw_early": summary["m_fourier_dw_compare"]}
 
 
 def on_grid(rows: list[dict], base: dict) -> list[dict]:
-    """The complete runs of the grid protocol (the ramp and damping variants excluded)."""
+    """The complete runs of the grid protocol (the ramp, damping and weight variants excluded)."""
     return [r for r in rows if r["status"] == "complete" and r["ramp_time"] == base["ramp_time"]
-            and r["damping"] == base["damping"]]
+            and r["damping"] == base["damping"] and r["random_weights"] == base["random_weights"]]
 
 
 def fit(rows: list[dict], key: str = "m_fourier_dw", outer: bool = False) -> dict | None:

@@ -39,6 +39,7 @@ from scipy.interpolate import CubicSpline
 from ..engine.constraints import AffineConstraint, Constraints
 from ..engine.exact import ExactProblem, ExactSpace
 from ..engine.mesh import annulus, graded
+from .imperfections import random_series
 from .inner_lame import InnerLame, tie_direction
 from .scene import Scene
 from .symmetry import Tie
@@ -106,10 +107,7 @@ def _cone_profile(w: float):
 def _random_series(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Wavenumbers, normalised weights and phases of the ``random`` series (the draws of
     :func:`annulus.scenes.imperfections.imperfection_field`, in the same order)."""
-    rng = np.random.default_rng(scene.seed)
-    ks = np.arange(scene.mode_band[0], scene.mode_band[1] + 1)
-    weights = ks.astype(float) ** -scene.spectral_slope * rng.standard_normal(ks.size)
-    phases = rng.uniform(0, 2 * np.pi, ks.size)
+    ks, weights, phases = random_series(scene)
     return ks, weights / np.sum(np.abs(weights)), phases
 
 

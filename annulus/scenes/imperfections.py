@@ -34,12 +34,26 @@ def imperfection_field(scene: Scene, p: np.ndarray) -> np.ndarray:
     return _random(scene, amplitude, theta, profile)
 
 
-def _random(scene: Scene, amplitude: float, theta: np.ndarray, profile: np.ndarray) -> np.ndarray:
-    """``amplitude sum_k a_k cos(k theta + phi_k) f(r) / sum_k |a_k|``: the ``random`` field."""
+def random_series(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Wavenumbers ``k``, weights ``a_k`` and phases ``phi_k`` of the ``random`` series.
+
+    From ``seed``: one standard normal draw per ``k`` of ``mode_band``, then the uniform
+    phases.  ``random_weights = "normal"``: ``a_k = k**-spectral_slope`` times the draw;
+    ``"equal"``: times its sign only, so every ``k`` has the same magnitude (for slope 0)
+    and the phases are those of ``"normal"`` with the same seed.  Not normalised.
+    """
     rng = np.random.default_rng(scene.seed)
     ks = np.arange(scene.mode_band[0], scene.mode_band[1] + 1)
-    weights = ks.astype(float) ** -scene.spectral_slope * rng.standard_normal(ks.size)
-    phases = rng.uniform(0, 2 * np.pi, ks.size)
+    draws = rng.standard_normal(ks.size)
+    if scene.random_weights == "equal":
+        draws = np.sign(draws)
+    weights = ks.astype(float) ** -scene.spectral_slope * draws
+    return ks, weights, rng.uniform(0, 2 * np.pi, ks.size)
+
+
+def _random(scene: Scene, amplitude: float, theta: np.ndarray, profile: np.ndarray) -> np.ndarray:
+    """``amplitude sum_k a_k cos(k theta + phi_k) f(r) / sum_k |a_k|``: the ``random`` field."""
+    ks, weights, phases = random_series(scene)
     series = sum(a * np.cos(k * theta + ph) for k, a, ph in zip(ks, weights, phases, strict=True))
     return amplitude * series / np.sum(np.abs(weights)) * profile
 

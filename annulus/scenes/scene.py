@@ -79,6 +79,9 @@ class Scene:
         Azimuthal modes ``[m_lo, m_hi]`` of the ``random`` imperfection.
     spectral_slope : float
         Mode weights of ``random`` scale as ``k**-spectral_slope``.
+    random_weights : str
+        ``"normal"`` (default): each weight of ``random`` also has a standard normal factor;
+        ``"equal"``: only its sign, so no wavenumber of the band dominates the start.
     noise : float
         Amplitude (units of ``t``) of the ``random`` field of ``mode_band``, ``seed`` and
         ``spectral_slope`` added to a ``mode``, ``eigen`` or ``none`` imperfection, so that
@@ -163,6 +166,7 @@ class Scene:
     seed: int = 0
     mode_band: tuple[int, int] = (2, 40)
     spectral_slope: float = 0.0
+    random_weights: str = "normal"
     noise: float = 0.0
     n_r: int = 10
     n_theta: int = 192
@@ -230,6 +234,9 @@ class Scene:
         lo, hi = self.mode_band
         if not 2 <= lo <= hi:
             raise ValueError(f"mode_band must satisfy 2 <= m_lo <= m_hi, got {self.mode_band}")
+        if self.random_weights not in ("normal", "equal"):
+            raise ValueError(
+                f"random_weights must be 'normal' or 'equal', got {self.random_weights!r}")
         if self.problem not in PROBLEMS:
             raise ValueError(f"problem must be one of {list(PROBLEMS)}, got {self.problem!r}")
         if self.problem == "lame":
