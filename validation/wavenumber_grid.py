@@ -209,7 +209,8 @@ def plot(rows: list[dict], study: dict, fits: dict, out: Path) -> None:
                           label=f"fit: {b:.2f} +- {f[f'error_{key}']:.2f}")
         ax.set_xlabel(f"{key} ({fixed[0]} = {fixed[1]:g})")
         ax.set_ylabel("m at the end (o: Fourier of w - w0, x: sign changes)")
-        ax.legend(fontsize=7)
+        if arm:
+            ax.legend(fontsize=7)
     for i, r in enumerate(rows):
         delta, m_dw, _ = zip(*r["history"], strict=True)
         axes[2].semilogx(delta, m_dw, color=f"C{i % 10}", lw=0.8, drawstyle="steps-post",
