@@ -187,6 +187,7 @@ def plot(rows: list[dict], study: dict, fits: dict, out: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     t0, w0 = study["points"][0][:2]
     grid = on_grid(rows, study["base"])
@@ -202,11 +203,17 @@ def plot(rows: list[dict], study: dict, fits: dict, out: Path) -> None:
             mid = np.exp(np.mean(np.log([r["m_fourier_dw"] for r in arm])))
             xm = np.exp(np.mean(np.log(x)))
             ax.loglog(x, mid * (x / xm) ** slope, "k:", label=f"Pal 2022: slope {slope:.2f}")
-            f = fits["m_fourier_dw"]
-            if f:
-                b = f[f"exponent_{key}"]
-                ax.loglog(x, mid * (x / xm) ** b, "k-", lw=1,
-                          label=f"fit: {b:.2f} +- {f[f'error_{key}']:.2f}")
+            for measure, style in (("m_fourier_dw", "-"), ("m_sign", "--")):
+                f = fits[measure]
+                if f:
+                    b = f[f"exponent_{key}"]
+                    ax.loglog(x, mid * (x / xm) ** b, "k" + style, lw=1,
+                              label=f"fit ({measure}): {b:.2f} +- {f[f'error_{key}']:.2f}")
+            ax.set_xticks(x, [f"{v:g}" for v in x])
+        ax.set_yticks([8, 10, 12, 15, 20, 25, 30, 40], ["8", "10", "12", "15", "20", "25",
+                                                         "30", "40"])
+        ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel(f"{key} ({fixed[0]} = {fixed[1]:g})")
         ax.set_ylabel("m at the end (o: Fourier of w - w0, x: sign changes)")
         if arm:
@@ -216,6 +223,7 @@ def plot(rows: list[dict], study: dict, fits: dict, out: Path) -> None:
         axes[2].semilogx(delta, m_dw, color=f"C{i % 10}", lw=0.8, drawstyle="steps-post",
                          label=r["case"])
     axes[2].set_xlim(1e-3, study["base"]["end_delta"] * 1.05)
+    axes[2].xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     axes[2].set_xlabel("Delta")
     axes[2].set_ylabel("Fourier m of w - w0 on the outer rim")
     axes[2].legend(fontsize=5, ncol=2)
