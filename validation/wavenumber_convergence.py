@@ -238,16 +238,29 @@ def plot(rows: list[dict], compare: float, out: Path) -> None:
     plt.close(fig)
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run (or read back) the cases, write the table and the plot."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", default="runs/wavenumber_convergence",
-                        help="folder of the runs, the table and the plot")
+def study_parser(doc: str, out: str) -> argparse.ArgumentParser:
+    """The options every wavenumber study has: ``--out``, ``--quick``, ``--only``, ``--no-run``."""
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    parser.add_argument("--out", default=out, help="folder of the runs, the table and the plot")
     parser.add_argument("--quick", action="store_true", help="a small study, seconds")
     parser.add_argument("--only", nargs="+", metavar="CASE",
                         help="run only these cases (the table lists every run it finds)")
     parser.add_argument("--no-run", action="store_true",
                         help="run nothing: the table and plot of the runs in --out")
+    return parser
+
+
+def known_cases(prog: str, only: list[str] | None, every: dict) -> bool:
+    """Whether every case of ``--only`` is a case of the study; else one line on stderr."""
+    unknown = sorted(set(only or ()) - set(every))
+    if unknown:
+        print(f"{prog}: error: unknown cases {unknown}; known: {sorted(every)}", file=sys.stderr)
+    return not unknown
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run (or read back) the cases, write the table and the plot."""
+    parser = study_parser(__doc__, "runs/wavenumber_convergence")
     parser.add_argument("--compare", type=float, default=None, metavar="DELTA",
                         help="the common contraction of the table's 'compare' columns "
                         f"(default {FULL['compare']}, quick {QUICK['compare']})")
@@ -260,10 +273,7 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         study = {**study, "compare": args.compare}
     every = cases(study)
-    unknown = sorted(set(args.only or ()) - set(every))
-    if unknown:
-        print(f"wavenumber_convergence: error: unknown cases {unknown}; known: {sorted(every)}",
-              file=sys.stderr)
+    if not known_cases("wavenumber_convergence", args.only, every):
         return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -47,7 +47,6 @@ numbers mean nothing about the sheet.
 
 from __future__ import annotations
 
-import argparse
 import csv
 import json
 import math
@@ -58,7 +57,13 @@ import numpy as np
 
 from annulus.scenes.scene import load_scene
 from annulus.sweep import case_id, run_sweep
-from validation.wavenumber_convergence import finished_record, run_case, summarize
+from validation.wavenumber_convergence import (
+    finished_record,
+    known_cases,
+    run_case,
+    study_parser,
+    summarize,
+)
 
 #: The grid protocol: the medium study's converged settings, the 2-60 band with equal
 #: weights, ended at 0.05.
@@ -234,14 +239,7 @@ def plot(rows: list[dict], study: dict, fits: dict, out: Path) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Run (or read back) the cases, write the table, the fits and the plot."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", default="runs/wavenumber_grid",
-                        help="folder of the runs, the table and the plot")
-    parser.add_argument("--quick", action="store_true", help="a small study, seconds")
-    parser.add_argument("--only", nargs="+", metavar="CASE",
-                        help="run only these cases (the table lists every run it finds)")
-    parser.add_argument("--no-run", action="store_true",
-                        help="run nothing: the table and plot of the runs in --out")
+    parser = study_parser(__doc__, "runs/wavenumber_grid")
     parser.add_argument("--sweep", metavar="DIR",
                         help="run the cases with `annulus sweep` (Dask) into DIR/cases/<id>")
     parser.add_argument("--workers", type=int, default=2, help="Dask workers of --sweep")
@@ -250,10 +248,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     study = QUICK if args.quick else FULL
     every = cases(study)
-    unknown = sorted(set(args.only or ()) - set(every))
-    if unknown:
-        print(f"wavenumber_grid: error: unknown cases {unknown}; known: {sorted(every)}",
-              file=sys.stderr)
+    if not known_cases("wavenumber_grid", args.only, every):
         return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
