@@ -107,21 +107,3 @@ def test_unknown_case_is_refused(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "unknown cases" in err[0]
 
-
-def test_the_grid_runs_as_an_annulus_sweep(tmp_path):
-    """--sweep runs the cases on Dask in SWEEP/cases/<id>; the table reads them there."""
-    only = ["t0.005_w0.5_seed0", "t0.0025_w0.5_seed0"]
-    sweep, out = tmp_path / "sweep", tmp_path / "table"
-    args = ["--quick", "--out", str(out), "--only", *only, "--sweep", str(sweep)]
-    assert study.main([*args, "--workers", "1"]) == 0
-    rows = {r["case"]: r for r in json.loads((out / "grid.json").read_text())["rows"]}
-    assert sorted(rows) == sorted(only)
-    cases = study.cases(study.QUICK)
-    for name in only:
-        scene = study.load_scene(None, cases[name])
-        record = json.loads((sweep / "cases" / study.case_id(scene.to_dict())
-                             / "result.json").read_text())
-        assert rows[name]["m_fourier_dw"] == record["steps"][-1]["m_fourier_dw"]
-    assert not any((out / name).exists() for name in only)  # nothing ran outside the sweep
-    catalog = (sweep / "catalog.csv").read_text().splitlines()
-    assert len(catalog) == 1 + len(only)

@@ -34,13 +34,10 @@ exponents.  Pal 2022's prediction for m: t^(-1/3), and w^(-2/3) if lambda* is th
 wavelength at the inner rim (lambda_out's w exponent is then 2/3 + the slope of log(1 + w)).
 
 Run: ``python -m validation.wavenumber_grid [--out DIR] [--only CASE ...] [--no-run]
-[--quick] [--sweep SWEEP [--workers N | --scheduler ADDRESS]]``. Writes ``DIR/grid.json``,
-``DIR/grid.csv`` and ``DIR/grid.png``.  Without ``--sweep`` the cases run one after the
-other in this process, each in ``DIR/CASE``, and a complete run there with the same scene is
-read instead of rerun (an interrupted one enters the table as a partial row, outside the
-fit).  With ``--sweep`` they run as one ``annulus sweep`` on Dask (a local cluster of N
-workers, or a running scheduler: docs/sweeps.md), each in ``SWEEP/cases/<id>``, reused and
-resumed as the sweep does.  ``--quick``
+[--quick]``. Writes ``DIR/grid.json``, ``DIR/grid.csv`` and ``DIR/grid.png``.  The cases run
+one after the other in this process, each in ``DIR/CASE``; a complete run there with the same
+scene is read instead of rerun (an interrupted one enters the table as a partial row, outside
+the fit), so several processes with ``--only`` share the work.  ``--quick``
 runs a small version (2 x 32 / 2 x 48 meshes, T = 0.3 s, Delta to 0.01) in seconds; its
 numbers mean nothing about the sheet.
 """
@@ -55,15 +52,7 @@ from pathlib import Path
 
 import numpy as np
 
-from annulus.scenes.scene import load_scene
-from annulus.sweep import case_id, run_sweep
-from validation.wavenumber_convergence import (
-    finished_record,
-    known_cases,
-    run_case,
-    study_parser,
-    summarize,
-)
+from validation.wavenumber_convergence import known_cases, run_case, study_parser
 
 #: The grid protocol: the medium study's converged settings, the 2-60 band with equal
 #: weights, ended at 0.05.
@@ -109,19 +98,10 @@ def cases(study: dict) -> dict[str, dict]:
     return out
 
 
-def row(name: str, overrides: dict, out: Path, early: float, run: bool,
-        sweep: Path | None = None) -> dict | None:
-    """The table row of one case, with its point and protocol.
-
-    Without ``sweep`` the case is run (or read back) in ``out/name``; with it, it is read
-    from the sweep folder ``sweep/cases/<id>`` (:func:`annulus.sweep.case_id`), or None.
-    """
-    if sweep is None:
-        summary = run_case(name, overrides, out, early, run=run)
-    else:
-        scene = load_scene(None, overrides)
-        record = finished_record(sweep / "cases" / case_id(scene.to_dict()), scene, partial=True)
-        summary = None if record is None else summarize(name, scene, record, None, early)
+def row(name: str, overrides: dict, out: Path, early: float, run: bool) -> dict | None:
+    """The table row of one case (run or read back in ``out/name``), with its point and
+    protocol."""
+    summary = run_case(name, overrides, out, early, run=run)
     if summary is None:
         return None
     return {**summary, "t": overrides["t"], "w": overrides["w"],
@@ -240,11 +220,6 @@ def plot(rows: list[dict], study: dict, fits: dict, out: Path) -> None:
 def main(argv: list[str] | None = None) -> int:
     """Run (or read back) the cases, write the table, the fits and the plot."""
     parser = study_parser(__doc__, "runs/wavenumber_grid")
-    parser.add_argument("--sweep", metavar="DIR",
-                        help="run the cases with `annulus sweep` (Dask) into DIR/cases/<id>")
-    parser.add_argument("--workers", type=int, default=2, help="Dask workers of --sweep")
-    parser.add_argument("--scheduler", metavar="ADDRESS",
-                        help="a running Dask scheduler for --sweep (tcp://host:8786)")
     args = parser.parse_args(argv)
     study = QUICK if args.quick else FULL
     every = cases(study)
@@ -252,19 +227,10 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    sweep = Path(args.sweep) if args.sweep else None
-    if sweep is not None and not args.no_run:
-        todo = [load_scene(None, o).to_dict() for n, o in every.items()
-                if not args.only or n in args.only]
-        try:
-            run_sweep(todo, sweep, args.workers, args.scheduler)
-        except (ValueError, OSError) as err:
-            print(f"wavenumber_grid: error: {err}", file=sys.stderr)
-            return 2
     rows = []
     for name, overrides in every.items():
-        found = row(name, overrides, out, study["early"], sweep=sweep,
-                    run=sweep is None and not args.no_run and (not args.only or name in args.only))
+        found = row(name, overrides, out, study["early"],
+                    run=not args.no_run and (not args.only or name in args.only))
         if found is not None:
             rows.append(found)
             write(rows, study, out)
