@@ -112,7 +112,7 @@ def run_case(name: str, overrides: dict, out: Path, compare: float,
     """
     scene = load_scene(None, overrides)
     folder = out / name
-    record, cpu = finished_record(folder, scene, partial=not run), None
+    record, cpu = _finished(folder, scene, partial=not run), None
     if record is None and not run:
         return None
     if record is None:
@@ -126,7 +126,7 @@ def run_case(name: str, overrides: dict, out: Path, compare: float,
     return summarize(name, scene, record, cpu, compare)
 
 
-def finished_record(folder: Path, scene: Scene, partial: bool = False) -> dict | None:
+def _finished(folder: Path, scene: Scene, partial: bool = False) -> dict | None:
     """The record of a complete run of ``scene`` in ``folder`` (any run, if partial)."""
     path = folder / "result.json"
     if not path.exists():
@@ -258,6 +258,19 @@ def known_cases(prog: str, only: list[str] | None, every: dict) -> bool:
     return not unknown
 
 
+def collect(args: argparse.Namespace, every: dict, row_of, write_rows) -> list[dict]:
+    """The rows of every case in order: ``row_of(name, overrides, run)`` runs a case only if
+    ``--no-run`` and ``--only`` allow (else reads it back, or None); ``write_rows(rows)``
+    rewrites the table after each row, so an interrupted study keeps what it has."""
+    rows = []
+    for name, overrides in every.items():
+        found = row_of(name, overrides, not args.no_run and (not args.only or name in args.only))
+        if found is not None:
+            rows.append(found)
+            write_rows(rows)
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run (or read back) the cases, write the table and the plot."""
     parser = study_parser(__doc__, "runs/wavenumber_convergence")
@@ -277,13 +290,10 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    rows = []
-    for name, overrides in every.items():
-        row = run_case(name, overrides, out, study["compare"],
-                       run=not args.no_run and (not args.only or name in args.only))
-        if row is not None:
-            rows.append(row)
-            write(rows, study["base"], out)
+    rows = collect(args, every,
+                   lambda name, overrides, run: run_case(name, overrides, out, study["compare"],
+                                                         run=run),
+                   lambda rows: write(rows, study["base"], out))
     write(rows, study["base"], out)
     plot(rows, study["compare"], out)
     for row in rows:

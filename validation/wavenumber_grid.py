@@ -52,7 +52,7 @@ from pathlib import Path
 
 import numpy as np
 
-from validation.wavenumber_convergence import known_cases, run_case, study_parser
+from validation.wavenumber_convergence import collect, known_cases, run_case, study_parser
 
 #: The grid protocol: the medium study's converged settings, the 2-60 band with equal
 #: weights, ended at 0.05.
@@ -227,13 +227,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    rows = []
-    for name, overrides in every.items():
-        found = row(name, overrides, out, study["early"],
-                    run=not args.no_run and (not args.only or name in args.only))
-        if found is not None:
-            rows.append(found)
-            write(rows, study, out)
+    rows = collect(args, every, lambda name, overrides, run: row(
+        name, overrides, out, study["early"], run), lambda rows: write(rows, study, out))
     fits = write(rows, study, out)
     plot(rows, study, fits, out)
     for r in rows:
