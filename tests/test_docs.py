@@ -2,8 +2,9 @@
 
 The full build (``mkdocs build``) also executes the tutorials; here they are run with
 assertions by ``tests/test_tutorials.py`` instead.  Strict mode turns every warning — a
-broken link or anchor, a docstring that documents a parameter its function does not have —
-into a failed build.
+broken link or anchor, a page missing from ``nav:``, a docstring that documents a parameter
+its function does not have — into a failed build.  A page named in ``nav:`` that does not
+exist (a tutorial included) fails these tests; none of them skips.
 """
 
 import os
@@ -30,8 +31,45 @@ def test_site_builds_strict_with_the_api_reference(tmp_path):
     for name in ("annulus.sweep.run_sweep", "annulus.simulation.run_scene",
                  "annulus.solve.continuation.follow", "model.predictions.predictions"):
         assert f'id="{name}"' in api, name
-    assert (tmp_path / "site" / "tutorials" / "first_wrinkles" / "index.html").exists()
+    assert (tmp_path / "site" / "tutorials" / "05_inner_lame" / "index.html").exists()
     assert (tmp_path / "site" / "sweeps" / "index.html").exists()
+
+
+def _nav_pages(entries) -> list[str]:
+    """Every page named in a ``nav:`` tree (strings, or one-key mappings to a page or list)."""
+    pages = []
+    for entry in entries:
+        value = next(iter(entry.values())) if isinstance(entry, dict) else entry
+        pages.extend(_nav_pages(value) if isinstance(value, list) else [value])
+    return pages
+
+
+def _nav() -> list[str]:
+    import yaml
+
+    class _Loader(yaml.SafeLoader):  # mkdocs.yml uses !ENV, which only mkdocs resolves
+        pass
+
+    _Loader.add_constructor("!ENV", lambda loader, node: None)
+    return _nav_pages(yaml.load((ROOT / "mkdocs.yml").read_text(), Loader=_Loader)["nav"])
+
+
+def test_every_page_of_the_navigation_exists():
+    """A page named in nav, a tutorial included, is a file of docs/: missing fails, never skips."""
+    nav = _nav()
+    tutorials = [page for page in nav if page.startswith("tutorials/") and page.endswith(".py")]
+    assert len(tutorials) == 8, tutorials
+    missing = [page for page in nav if not (ROOT / "docs" / page).is_file()]
+    assert missing == [], f"pages in mkdocs.yml's nav but not in docs/: {missing}"
+
+
+def test_every_page_is_in_the_navigation():
+    """Every Markdown page and tutorial of docs/ is reachable from nav."""
+    nav = set(_nav())
+    pages = {str(p.relative_to(ROOT / "docs")) for p in (ROOT / "docs").rglob("*.md")}
+    pages |= {str(p.relative_to(ROOT / "docs")) for p in (ROOT / "docs" / "tutorials").glob("*.py")}
+    missing = sorted(pages - nav)
+    assert missing == [], f"pages of docs/ missing from mkdocs.yml's nav: {missing}"
 
 
 def test_a_broken_link_fails_the_build(tmp_path):
