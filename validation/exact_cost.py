@@ -1,13 +1,13 @@
-"""Where an exact-kinematics run spends its CPU time (docs/exact.md, *Cost*).
+"""Where an exact-kinematics run spends its CPU time (docs/exact_comparison.md, *Cost*).
 
 ``python -m validation.exact_cost pieces`` times one Newton iteration's pieces on the
 representative sector (``w = 1``, ``t = 6.67e-4``, ``mode 25``, one wavelength, 24
-elements per wavelength) at the state of docs/exact.md's table: the inner rim drawn in to
-Delta = 0.1, the reference state elsewhere.  CPU seconds (``time.process_time``), best of
-3: ``energy``, ``linearize``, ``reduce_matrix``, ``factorize`` of the reduced tangent, one
-``relax`` call, and the factorization of ``relax``'s in-plane block with the nonzeros of
-its ``L + U`` in the order ``relax`` uses (reverse Cuthill-McKee) and in the
-component-major order of the state vector.
+elements per wavelength) at the state of docs/exact_comparison.md's table: the inner rim
+drawn in to Delta = 0.1, the reference state elsewhere.  CPU seconds
+(``time.process_time``), best of 3: ``energy``, ``linearize``, ``reduce_matrix``,
+``factorize`` of the reduced tangent, one ``relax`` call, and the factorization of
+``relax``'s in-plane block with the nonzeros of its ``L + U`` in the order ``relax`` uses
+(reverse Cuthill-McKee) and in the component-major order of the state vector.
 
 ``python -m validation.exact_cost profile OUT`` runs the exact sector at 8 elements per
 wavelength to Delta = 0.02 (``annulus.simulation.run_scene`` into ``OUT``, as ``annulus
@@ -31,7 +31,7 @@ from annulus.scenes import discretize
 from annulus.scenes.scene import load_scene
 from annulus.simulation import run_scene
 
-#: The representative sample's sector (docs/exact.md, *Side by side*).
+#: The representative sample's sector (docs/exact_comparison.md).
 SCENE = {"kinematics": "exact", "w": 1.0, "t": 6.67e-4, "imperfection": "mode 25",
          "sector": 1}
 #: Functions reported by ``profile`` (suffixes of ``file:function``).

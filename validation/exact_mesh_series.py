@@ -1,4 +1,4 @@
-"""alpha_in of FvK and exact runs of one scene on a series of meshes (docs/exact.md).
+"""alpha_in of FvK and exact runs of one scene on a series of meshes (docs/exact_comparison.md).
 
 One FvK and one exact run per mesh, e.g. the narrow, strongly splayed case at 12, 16 and
 24 elements per wavelength::

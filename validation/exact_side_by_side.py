@@ -1,4 +1,4 @@
-"""FvK and exact kinematics side by side on one scene: the comparison of docs/exact.md.
+"""FvK and exact kinematics side by side on one scene: the comparison of docs/exact_comparison.md.
 
 Two runs of the same scene, one per kinematics, e.g. the paper's representative sample::
 

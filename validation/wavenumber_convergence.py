@@ -1,8 +1,8 @@
 """Is the dynamic protocol's final wavenumber converged?  Mesh, seed and time step.
 
-Issue 10, section 4: quoted m values of ``--protocol dynamic`` must be converged in time
-step, mesh and seed.  Each case is one ``annulus run`` of the medium scene of
-docs/wavenumber.md (w = 0.5, t = 5e-3, T = 2 s, c = 5 1/s, Delta_max = 0.1, ``random``
+A quoted m of ``--protocol dynamic`` must be converged in time step, mesh and seed.  Each
+case is one ``annulus run`` of the medium scene of docs/wavenumber_study.md (w = 0.5,
+t = 5e-3, T = 2 s, c = 5 1/s, Delta_max = 0.1, ``random``
 imperfection band 2-30 at 0.01 t, backward Euler) on one mesh, seed and step rule:
 
 - ``n192_seed{0,1,2}``: 8 x 192, the default adaptive steps;
@@ -52,12 +52,12 @@ from annulus.observe.validity import kinetic_summary
 from annulus.scenes.scene import Scene, load_scene
 from annulus.simulation import run_scene
 
-#: The medium scene of docs/wavenumber.md (issue 10's cheap scene).
+#: The medium scene of docs/wavenumber_study.md (cheap enough for a study over seeds).
 BASE = {"w": 0.5, "t": 5e-3, "imperfection": "random", "amplitude": 0.01,
         "mode_band": [2, 30], "delta_max": 0.1, "protocol": "dynamic", "ramp_time": 2.0,
         "damping": 5.0}
 #: The largest step (s) of the halved-step case: half the 6.25 ms that the default 8 x 192
-#: run's step control settles at through the onset and the coarsening (docs/wavenumber.md).
+#: run's step control settles at through the onset and the coarsening (docs/wavenumber_study.md).
 HALF_STEP = 0.003125
 #: The error-controlled cases: this scheme (second order, no numerical damping; the
 #: physical c = 5 1/s stays) at each ``step_tolerance``, halving.

@@ -1,11 +1,11 @@
 """The dynamic protocol's wavenumber over a (t, w) grid, and its ramp and damping dependence.
 
-Issue 10, section 4: the final m of ``--protocol dynamic`` from a random start, 3 seeds, over
+The final m of ``--protocol dynamic`` from a random start, 3 seeds, over
 the paper's (t, w) range, fitted against Pal 2022's arrest wavelength
 lambda* ~ w^(2/3) t^(1/3) Delta^(-1/6) (arXiv:2211.12736), and its dependence on the ramp
 time T and the damping c.  Every case is one ``annulus run`` with the settings at which the
 medium scene's m is converged in the time step and spread 14-15 over three seeds
-(docs/wavenumber.md, "Convergence in the time step"): average acceleration,
+(docs/wavenumber_study.md, "Convergence in the time step"): average acceleration,
 ``step_tolerance`` 0.04, c = 5 1/s, the rim ramped to Delta_max = 0.1 over T = 2 s, full
 annulus, ``random`` imperfection at 0.01 t.  Three changes, all for the grid:
 
