@@ -32,6 +32,7 @@ nav:
       - The FvK model and its solver: theory.md
       - Bending elements: elements.md
       - Exact kinematics: exact.md
+      - Exact kinematics in every scene: exact_scenes.md
       - FvK and exact side by side: exact_comparison.md
       - The cone model: model.md
       - Observables: observables.md
@@ -41,6 +42,7 @@ nav:
       - The residual hoop strain (Fig. 4b): hoop_strain.md
       - Wavenumber selection: wavenumber.md
       - The dynamic wavenumber study: wavenumber_study.md
+      - The wavenumber over (t, w): wavenumber_grid.md
   - User guide:
       - Runs: inner_lame.md
       - Rim variants and the Lamé problem: scenes.md
