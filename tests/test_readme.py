@@ -10,6 +10,7 @@ input folder is made by an earlier README command (``--out``).
 
 from __future__ import annotations
 
+import ast
 import contextlib
 import importlib
 import inspect
@@ -168,3 +169,28 @@ def test_quick_readme_command_runs(command, tmp_path, monkeypatch, capsys):
     if "--json" in command:
         json.loads(out.out)
     assert not any(tmp_path.iterdir()), "a check writes nothing"
+
+
+def test_the_python_example_is_short_and_its_names_exist():
+    """The README's Python block has at most 15 lines, compiles, and imports only real names.
+
+    Running it takes about 10 s (a small sector to Delta = 0.1), which
+    ``tests/test_tutorials.py`` spends on the same steps; here every imported name and every
+    attribute it calls on a module must exist, so a renamed function fails.
+    """
+    (block,) = re.findall(r"^```python\n(.*?)^```", README.read_text(), flags=re.S | re.M)
+    assert len(block.strip().splitlines()) <= 15
+    tree = ast.parse(block)
+    modules = {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            module = importlib.import_module(node.module)
+            for alias in node.names:
+                assert hasattr(module, alias.name), f"{node.module}.{alias.name}"
+        elif isinstance(node, ast.Import):
+            for alias in node.names:
+                modules[alias.asname or alias.name] = importlib.import_module(alias.name)
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                and node.value.id in modules):
+            assert hasattr(modules[node.value.id], node.attr), f"{node.value.id}.{node.attr}"
