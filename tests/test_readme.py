@@ -138,6 +138,15 @@ def test_readme_command_parses(index):
         build = getattr(annulus.cli, "build_parser", None)
         if build is not None:  # the full parse: required arguments, no unknown options
             build().parse_args(argv)
+        for name in (w for w in argv if w.endswith(".toml")):  # an input file reads as one
+            if argv[0] == "sweep":
+                from annulus.sweep import load_spec
+
+                assert load_spec(ROOT / name)
+            else:
+                from annulus.scenes import load_scene
+
+                load_scene(ROOT / name)
     elif words[:2] == ["python", "-m"] and words[2].startswith("validation."):
         module = importlib.import_module(words[2])
         argv = words[3:]
