@@ -32,6 +32,10 @@ def test_site_builds_strict_with_the_api_reference(tmp_path):
                  "annulus.solve.continuation.follow", "model.predictions.predictions"):
         assert f'id="{name}"' in api, name
     assert (tmp_path / "site" / "tutorials" / "05_inner_lame" / "index.html").exists()
+    for page in _nav():
+        if page.startswith("tutorials/") and page.endswith(".py"):
+            html = tmp_path / "site" / "tutorials" / Path(page).stem / "index.html"
+            assert html.exists(), f"{page} is in nav but was not built"
     assert (tmp_path / "site" / "sweeps" / "index.html").exists()
 
 
