@@ -9,6 +9,11 @@ Delta = 0.1, the reference state elsewhere.  CPU seconds (``time.process_time``)
 its ``L + U`` in the order ``relax`` uses (reverse Cuthill-McKee) and in the
 component-major order of the state vector.
 
+``python -m validation.exact_cost ratio`` compares one Newton iteration of the exact and the
+FvK sector at equal unknowns (:func:`iteration_ratio`): the FvK mesh is the one whose
+reduced unknowns are closest to the exact mesh's, both are measured in one process, back
+to back, the same way.
+
 ``python -m validation.exact_cost profile OUT`` runs the exact sector at 8 elements per
 wavelength to Delta = 0.02 (``annulus.simulation.run_scene`` into ``OUT``, as ``annulus
 run`` does) under ``cProfile`` with a CPU
@@ -20,6 +25,7 @@ from __future__ import annotations
 import argparse
 import cProfile
 import pstats
+import statistics
 import time
 
 import numpy as np
@@ -81,6 +87,123 @@ def pieces(elements_per_wavelength: int = 24) -> dict[str, float]:
     return out
 
 
+#: The pieces of one minimizer iteration (:func:`annulus.solve.minimizer.minimize`) in the
+#: order it runs them; ``relax`` and ``energy`` are its trial at the Newton step.
+ITERATION = ("linearize", "reduce", "factorize", "solve", "relax", "energy")
+
+
+def _setup(kinematics: str, elements_per_wavelength: int):
+    return discretize(load_scene(None, {**SCENE, "kinematics": kinematics,
+                                        "elements_per_wavelength": elements_per_wavelength}))
+
+
+def _iteration(setup, delta: float):
+    """Closures timing each piece of one minimizer iteration of ``setup`` at ``delta``.
+
+    The state is the reference state projected onto the constraint of ``delta`` (the inner
+    rim drawn in, the rest at the reference); the trial is its full Newton step, relaxed
+    and evaluated as the minimizer's first trial is (``relaxed_state``).
+    """
+    problem, constraint = setup.problem, setup.constraint(delta)
+    y = constraint.restrict(setup.reference_state())
+    x = constraint.expand(y)
+    problem.relax(x, constraint)  # builds the cached relax maps, as the first call of a run
+    R, K = problem.linearize(x)
+    r, A = constraint.reduce(R), constraint.reduce_matrix(K)
+    factor = factorize(A)
+    step = factor.solve(-r)
+    trial = constraint.expand(y + step)
+    columns, eta = problem.relax(trial, constraint)
+    y_trial = y + step
+    y_trial[columns] += eta
+    pieces = {
+        "linearize": lambda: problem.linearize(x),
+        "reduce": lambda: (constraint.reduce(R), constraint.reduce_matrix(K)),
+        "factorize": lambda: factorize(A),
+        "solve": lambda: factor.solve(-r),
+        "relax": lambda: problem.relax(trial, constraint),
+        "energy": lambda: problem.energy(constraint.expand(y_trial)),
+    }
+    counts = {"unknowns": int(A.shape[0]), "nnz": int(A.nnz),
+              "negative_pivots": int(factor.negative_pivots)}
+    return pieces, counts
+
+
+def equal_unknowns_mesh(unknowns: int, delta: float = 0.1, start: int = 6) -> int:
+    """FvK elements per wavelength of the sector whose reduced unknowns are closest to
+    ``unknowns`` (the count grows with the mesh, so the scan stops once it passes)."""
+    previous = None
+    n = start
+    while True:
+        count = _setup("fvk", n).constraint(delta).T.shape[1]
+        if count >= unknowns:
+            if previous is not None and unknowns - previous[1] < count - unknowns:
+                return previous[0]
+            return n
+        previous, n = (n, count), n + 1
+
+
+def iteration_ratio(elements_per_wavelength: int = 24, delta: float = 0.1, repeats: int = 5,
+                    fvk_elements_per_wavelength: int | None = None) -> dict:
+    """CPU seconds of one Newton iteration, exact against FvK at equal unknowns.
+
+    Exact kinematics at ``elements_per_wavelength`` and FvK (Morley + P3) on the sector whose
+    reduced unknowns are closest (:func:`equal_unknowns_mesh`, unless
+    ``fvk_elements_per_wavelength`` is given) run the pieces of :data:`ITERATION` at the
+    same state recipe (:func:`_iteration`).  Each repeat runs every piece of exact, then of
+    FvK, back to back in this process (``time.process_time``: CPU seconds, which a loaded
+    machine distorts less than wall seconds, though it still slows both); the medians of
+    ``repeats`` are reported, per piece and for the whole iteration.
+
+    Returns
+    -------
+    dict
+        ``{"exact": {...}, "fvk": {...}, "ratio": {...}}``: per kinematics the mesh
+        (``elements_per_wavelength``), ``unknowns``, ``nnz`` of the reduced tangent and the
+        median CPU seconds of each piece and of ``iteration`` (the median of the per-repeat
+        sums); ``ratio`` is exact over FvK for each of those times.
+    """
+    exact = _setup("exact", elements_per_wavelength)
+    runs = {"exact": (elements_per_wavelength, exact)}
+    if fvk_elements_per_wavelength is None:
+        fvk_elements_per_wavelength = equal_unknowns_mesh(
+            exact.constraint(delta).T.shape[1], delta)
+    runs["fvk"] = (fvk_elements_per_wavelength, _setup("fvk", fvk_elements_per_wavelength))
+    prepared = {name: _iteration(setup, delta) for name, (_, setup) in runs.items()}
+    times = {name: {piece: [] for piece in (*ITERATION, "iteration")} for name in runs}
+    for _ in range(repeats):
+        for name, (pieces, _) in prepared.items():
+            total = 0.0
+            for piece in ITERATION:
+                tic = time.process_time()
+                pieces[piece]()
+                elapsed = time.process_time() - tic
+                times[name][piece].append(elapsed)
+                total += elapsed
+            times[name]["iteration"].append(total)
+    out: dict = {}
+    for name, (n, _) in runs.items():
+        out[name] = {"elements_per_wavelength": n, **prepared[name][1],
+                     **{k: statistics.median(v) for k, v in times[name].items()}}
+    out["ratio"] = {k: out["exact"][k] / out["fvk"][k] for k in (*ITERATION, "iteration")}
+    out["repeats"] = repeats
+    return out
+
+
+def ratio_markdown(report: dict) -> str:
+    """The table of :func:`iteration_ratio`: one row per piece, CPU seconds and the ratio."""
+    e, f = report["exact"], report["fvk"]
+    lines = [f"exact {e['elements_per_wavelength']} per wavelength ({e['unknowns']} unknowns, "
+             f"{e['nnz']} nonzeros) against FvK {f['elements_per_wavelength']} per wavelength "
+             f"({f['unknowns']} unknowns, {f['nnz']} nonzeros); CPU seconds, medians of "
+             f"{report['repeats']}",
+             "| piece | exact (s) | FvK (s) | exact / FvK |", "|---|---|---|---|"]
+    for piece in (*ITERATION, "iteration"):
+        lines.append(f"| {piece} | {e[piece]:.4f} | {f[piece]:.4f} | "
+                     f"{report['ratio'][piece]:.2f} |")
+    return "\n".join(lines)
+
+
 def profile(folder: str, elements_per_wavelength: int = 8, delta_max: float = 0.02) -> str:
     """Calls and cumulative CPU seconds of :data:`PROFILED` over one exact sector run."""
     scene = load_scene(None, {**SCENE, "elements_per_wavelength": elements_per_wavelength,
@@ -100,11 +223,17 @@ def profile(folder: str, elements_per_wavelength: int = 8, delta_max: float = 0.
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m validation.exact_cost pieces|profile OUT``."""
+    """``python -m validation.exact_cost pieces|ratio|profile OUT``."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("pieces", help="one iteration's pieces, representative sector")
     p.add_argument("--elements-per-wavelength", type=int, default=24)
+    r = sub.add_parser("ratio", help="one Newton iteration, exact against FvK at equal unknowns")
+    r.add_argument("--elements-per-wavelength", type=int, default=24)
+    r.add_argument("--fvk-elements-per-wavelength", type=int, default=None,
+                   help="FvK mesh (default: the one with the closest number of unknowns)")
+    r.add_argument("--delta", type=float, default=0.1)
+    r.add_argument("--repeats", type=int, default=5)
     q = sub.add_parser("profile", help="CPU profile of a short exact sector run")
     q.add_argument("out", help="run folder (overwritten)")
     q.add_argument("--elements-per-wavelength", type=int, default=8)
@@ -113,6 +242,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "pieces":
         for key, value in pieces(args.elements_per_wavelength).items():
             print(f"{key:32s} {value:.3f}" if isinstance(value, float) else f"{key:32s} {value}")
+    elif args.command == "ratio":
+        print(ratio_markdown(iteration_ratio(args.elements_per_wavelength, args.delta,
+                                             args.repeats, args.fvk_elements_per_wavelength)))
     else:
         print(profile(args.out, args.elements_per_wavelength, args.delta_max))
     return 0
