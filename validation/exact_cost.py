@@ -102,7 +102,8 @@ def _iteration(setup, delta: float):
 
     The state is the reference state projected onto the constraint of ``delta`` (the inner
     rim drawn in, the rest at the reference); the trial is its full Newton step, relaxed
-    and evaluated as the minimizer's first trial is (``relaxed_state``).
+    and evaluated as the minimizer's first trial is
+    (:func:`annulus.solve.minimizer.relaxed_state`: ``relax``, then ``energy``).
     """
     problem, constraint = setup.problem, setup.constraint(delta)
     y = constraint.restrict(setup.reference_state())
