@@ -44,6 +44,16 @@ from .material import Material
 #: the exact density is not polynomial; order 8 matches ``space.BENDING_ELEMENTS``.
 INTORDER = 8
 
+#: :meth:`ExactProblem.relax` stops when a Newton step's decrement ``r . K^-1 r`` is at most
+#: this fraction of ``|E|`` (its effect on the energy is then far below round-off of ``E``).
+RELAX_TOLERANCE = 1e-14
+#: ... or when the decrement estimated with an earlier factorization of the in-plane block
+#: is at most this fraction of that tolerance: the estimate would have to be off by this
+#: factor for a step above the tolerance to be missed (within one call it agreed with the
+#: fresh decrement to 1e-4 or better at every step of the exact sector path at 8 elements
+#: per wavelength to Delta = 0.02).
+RELAX_ESTIMATE_MARGIN = 1e-2
+
 #: Argyris nodal DOF names (scikit-fem's order) and their power of ``h`` in the scaling.
 NODAL_DOFS = ("u", "u_x", "u_y", "u_xx", "u_xy", "u_yy")
 _NODAL_POWER = (0, 1, 1, 2, 2, 2)
@@ -238,10 +248,13 @@ class ExactProblem:
         D *= space.scale[self._dofs][:, None, :, None]
         self._D = D
         self._dx = basis.dx
-        # The right-hand basis factor of the tangent, weighted by dx once (it depends on the
-        # mesh only): Dw[e, (q, t), l] = dx[e, q] D[e, q, l, t].
-        self._Dw = (D * basis.dx[:, :, None, None]).transpose(0, 1, 3, 2).reshape(
-            nelems, nqp * 5, basis.Nbfun)
+        # The same numbers in the layouts the kernel's matrix products read contiguously:
+        # DT[e, q, s, j] (left factor of the tangent and the residual), DJ[e, j, (q, s)]
+        # (the fields) and, weighted by dx once (it depends on the mesh only),
+        # Dw[e, (q, t), l] = dx[e, q] D[e, q, l, t].
+        self._DT = np.ascontiguousarray(D.transpose(0, 1, 3, 2))
+        self._DJ = np.ascontiguousarray(D.transpose(0, 2, 1, 3)).reshape(nelems, basis.Nbfun, -1)
+        self._Dw = (self._DT * basis.dx[:, :, None, None]).reshape(nelems, nqp * 5, basis.Nbfun)
         identity = np.zeros((15, 1, 1))
         identity[0] = identity[6] = 1.0
         self._identity = identity
@@ -249,8 +262,10 @@ class ExactProblem:
         # Patterns of the full tangent and of its in-plane block (components x, y), which
         # relax assembles alone.
         self._patterns = {c: _Pattern(global_dofs[:, :c].reshape(nelems, c * basis.Nbfun),
-                                      c * space.n) for c in (2, 3)}
+                                      c * space.n, c) for c in (2, 3)}
         self._relax_map: tuple | None = None
+        #: ``(constraint key, factorization)`` of the last in-plane block relax factorized.
+        self._relax_factor: tuple | None = None
         m = material
         if w0 is None:
             g0 = (np.ones((nelems, nqp)), np.zeros((nelems, nqp)), np.ones((nelems, nqp)))
@@ -267,9 +282,11 @@ class ExactProblem:
 
     def fields(self, x: np.ndarray) -> ExactFields:
         """The 15 density arguments, Green strain and curvature change at the quadrature points."""
-        local = self.space.split(np.asarray(x, dtype=float))[:, self._dofs]
-        v = np.einsum("iej,eqjs->iseq", local, self._D).reshape(15, *self._dx.shape)
-        v = v + self._identity
+        local = self.space.split(np.asarray(x, dtype=float))[:, self._dofs]  # (3, nelems, nb)
+        nelems, nqp, nb, _ = self._D.shape
+        # v[i, s, e, q] = sum_j local[i, e, j] D[e, q, j, s]: one batched product over e.
+        v = np.matmul(local.transpose(1, 0, 2), self._DJ).reshape(nelems, 3, nqp, 5)
+        v = v.transpose(1, 3, 0, 2).reshape(15, nelems, nqp) + self._identity
         F = v.reshape(3, 5, *self._dx.shape)
         F1, F2 = F[:, 0], F[:, 1]
         G11, G12, G22 = self._params[3:6]
@@ -334,7 +351,10 @@ class ExactProblem:
         stiff membrane (``Y / B ~ 12 / t^2``) is brought back near its minimum.  The
         minimizer calls it at every trial, so each step assembles only the in-plane
         residual and tangent (:func:`annulus.engine._exact_density.hessian_inplane`) and
-        reduces them with a cached map (:meth:`_inplane_reduction`).
+        reduces them with a cached map (:meth:`_inplane_reduction`).  A step whose
+        decrement, estimated with the last factorization of the block, is negligible
+        (:data:`RELAX_ESTIMATE_MARGIN`) is not factorized at all: most calls come at an
+        in-plane block that is already relaxed, or end with such a step.
 
         Returns
         -------
@@ -352,12 +372,20 @@ class ExactProblem:
         for _ in range(self.relax_steps):
             v = f.v
             r = T_b.T @ self._residual(v, components=2)
+            if self._relax_factor is not None and self._relax_factor[0] == constraint.key:
+                # The decrement r.K^-1 r estimated with the last factorization of this block
+                # (of this call, or of an earlier one with the same T): when even a hundred
+                # times that is below the tolerance, the step is not worth a factorization.
+                if float(r @ self._relax_factor[1].solve(r)) <= (
+                        RELAX_ESTIMATE_MARGIN * RELAX_TOLERANCE * abs(energy)):
+                    break
             factor = factorize(reduction(self._tangent(v, components=2)), inertia=False)
             if factor is None:
                 break
+            self._relax_factor = (constraint.key, factor)
             d = factor.solve(-r)
             decrement = -float(r @ d)
-            if not decrement > 1e-14 * abs(energy):
+            if not decrement > RELAX_TOLERANCE * abs(energy):
                 break
             move = T_b @ d
             for step in 0.5 ** np.arange(12):
@@ -405,10 +433,16 @@ class ExactProblem:
 
     def _residual(self, v: np.ndarray, components: int = 3) -> np.ndarray:
         """Residual of the first ``components`` components (all three, or in-plane), the
-        dead load included."""
+        dead load included.
+
+        ``r_e,ij = sum_(q, s) dx g_is D_eqjs``: one batched product of the weighted density
+        gradient ``(nelems, c, nqp 5)`` with ``DT`` ``(nelems, nqp 5, nb)``.
+        """
         c = components
-        g = density.gradient(v, self._params)[:5 * c].reshape(c, 5, *self._dx.shape) * self._dx
-        local = np.einsum("iseq,eqjs->eij", g, self._D)
+        nelems, nqp, nb, _ = self._D.shape
+        g = density.gradient(v, self._params)[:5 * c].reshape(c, 5, nelems, nqp) * self._dx
+        g = np.ascontiguousarray(g.transpose(2, 0, 3, 1)).reshape(nelems, c, nqp * 5)
+        local = np.matmul(g, self._DT.reshape(nelems, nqp * 5, nb))
         r = np.bincount(self._patterns[c].local.ravel(), local.ravel(), minlength=c * self.space.n)
         r[:self.membrane_load.size] -= self.membrane_load
         return r
@@ -417,40 +451,76 @@ class ExactProblem:
         """Tangent of the first ``components`` components (all three, or the in-plane block).
 
         Block ``(i, k)`` of an element's matrix is ``sum_q D_q H_ik,q Dw_q^T`` with
-        ``D_q`` the ``(nb, 5)`` basis slots at point ``q``; the blocks ``k < i`` are the
-        transposes of ``k > i``, which are the only ones computed.
+        ``D_q`` the ``(nb, 5)`` basis slots at point ``q``: per block two batched matrix
+        products, ``P_q = H_ki,q DT_q`` (``H`` is symmetric, so ``H_ki = H_ik^T``) and
+        ``P^T Dw`` over the flattened ``(q, t)`` axis, both on contiguous operands.  Only
+        the blocks ``k >= i`` are computed; the cached pattern scatters each off-diagonal
+        block a second time, transposed (:class:`_Pattern`).
         """
         c = components
         hessian = density.hessian if c == 3 else density.hessian_inplane
-        H = hessian(v, self._params).reshape(c, 5, c, 5, *self._dx.shape)
         nelems, nqp, nb, _ = self._D.shape
-        local = np.empty((nelems, c, nb, c, nb))
-        for i in range(c):
-            for k in range(i, c):
-                H_ik = np.ascontiguousarray(H[i, :, k, :].transpose(2, 3, 0, 1))  # e, q, s, t
-                DH = np.matmul(self._D, H_ik)  # e, q, j, t
-                DH = DH.transpose(0, 2, 1, 3).reshape(nelems, nb, nqp * 5)
-                block = np.matmul(DH, self._Dw)  # e, j, l
-                local[:, i, :, k, :] = block
-                if k != i:
-                    local[:, k, :, i, :] = block.transpose(0, 2, 1)
+        # (i, s, k, t, nelems, nqp) -> (nelems, nqp, k, i, t, s): each block H_ki,q is one
+        # contiguous 5 x 5 tile, the layout the batched product reads fastest.
+        H = np.ascontiguousarray(hessian(v, self._params).reshape(c, 5, c, 5, -1).transpose(
+            4, 2, 0, 3, 1)).reshape(nelems, nqp, c, c, 5, 5)
         pattern = self._patterns[c]
-        data = np.bincount(pattern.slots, local.ravel(), minlength=pattern.indices.size)
+        blocks = np.empty((len(pattern.blocks), nelems, nb, nb))
+        P = np.empty((nelems, nqp, 5, nb))
+        for b, (i, k) in enumerate(pattern.blocks):
+            np.matmul(H[:, :, k, i], self._DT, out=P)
+            np.matmul(P.reshape(nelems, nqp * 5, nb).transpose(0, 2, 1), self._Dw, out=blocks[b])
+        data = np.bincount(pattern.slots, blocks.ravel(), minlength=pattern.indices.size)
+        data += np.bincount(pattern.mirror_slots, blocks[:pattern.off_diagonal].ravel(),
+                            minlength=pattern.indices.size)
         n = c * self.space.n
         return sp.csr_matrix((data, pattern.indices, pattern.indptr), shape=(n, n))
+
+    def _residual_reference(self, v: np.ndarray, components: int = 3) -> np.ndarray:
+        """:meth:`_residual` written as one ``einsum``: the slow, plain reference it is tested
+        against."""
+        c = components
+        g = density.gradient(v, self._params)[:5 * c].reshape(c, 5, *self._dx.shape) * self._dx
+        local = np.einsum("iseq,eqjs->eij", g, self._D)
+        r = np.bincount(self._patterns[c].local.ravel(), local.ravel(), minlength=c * self.space.n)
+        r[:self.membrane_load.size] -= self.membrane_load
+        return r
+
+    def _tangent_reference(self, v: np.ndarray, components: int = 3) -> sp.csr_matrix:
+        """:meth:`_tangent` as the plain sum ``K_e,ij,kl = sum_q dx sum_st D_eqjs H_is,kt D_eqlt``
+        over all ``c^2`` blocks, assembled by ``scipy.sparse`` from COO triplets: the slow
+        reference it is tested against."""
+        c = components
+        hessian = density.hessian if c == 3 else density.hessian_inplane
+        H = hessian(v, self._params).reshape(c, 5, c, 5, *self._dx.shape)
+        local = np.einsum("eqjs,iskteq,eq,eqlt->eijkl", self._D, H,
+                          self._dx, self._D, optimize=True)
+        dofs = self._patterns[c].local
+        nl = dofs.shape[1]
+        rows = np.repeat(dofs, nl, axis=1).ravel()
+        cols = np.tile(dofs, (1, nl)).ravel()
+        n = c * self.space.n
+        return sp.csr_matrix((local.ravel(), (rows, cols)), shape=(n, n))
 
 
 class _Pattern:
     """Fixed CSR pattern of a matrix assembled from element matrices on DOFs ``local``.
 
-    ``slots`` gives, for every entry of the flattened element matrices
-    ``(nelems, nl, nl)``, its position in the CSR ``data``, so that assembly is one
-    bincount (as :mod:`annulus.engine.assembly` does for FvK).
+    ``local[e]`` lists element ``e``'s DOFs component by component (``c`` components of
+    ``nb`` each).  The element matrix is held as its blocks ``(i, k)``, ``k >= i``, in the
+    order :attr:`blocks` (the off-diagonal ones first); ``slots`` gives, for every entry of
+    the flattened blocks ``(nblocks, nelems, nb, nb)``, its position in the CSR ``data``,
+    and ``mirror_slots`` that of the transposed entry of the first :attr:`off_diagonal`
+    blocks, so that assembly is two bincounts (as :mod:`annulus.engine.assembly` does for
+    FvK).  Every CSR entry belongs to one component pair, so it sums its contributions in
+    element order.
     """
 
-    def __init__(self, local: np.ndarray, n: int) -> None:
+    def __init__(self, local: np.ndarray, n: int, components: int) -> None:
         self.local = local
-        nl = local.shape[1]
+        nelems, nl = local.shape
+        c = components
+        nb = nl // c
         rows = np.repeat(local, nl, axis=1).ravel()
         cols = np.tile(local, (1, nl)).ravel()
         pattern = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n))
@@ -458,4 +528,17 @@ class _Pattern:
         self.indptr, self.indices = pattern.indptr, pattern.indices
         row_of = np.repeat(np.arange(n, dtype=np.int64), np.diff(pattern.indptr))
         keys = row_of * n + pattern.indices
-        self.slots = np.searchsorted(keys, rows.astype(np.int64) * n + cols)
+        self.blocks = [(i, k) for i in range(c) for k in range(i + 1, c)] + [
+            (i, i) for i in range(c)]
+        self.off_diagonal = c * (c - 1) // 2
+        by_component = local.reshape(nelems, c, nb).astype(np.int64)
+
+        def positions(i: int, k: int) -> np.ndarray:
+            r = np.broadcast_to(by_component[:, i, :, None], (nelems, nb, nb))
+            q = np.broadcast_to(by_component[:, k, None, :], (nelems, nb, nb))
+            return np.searchsorted(keys, r.ravel() * n + q.ravel())
+
+        self.slots = np.concatenate([positions(i, k) for i, k in self.blocks])
+        self.mirror_slots = np.concatenate(
+            [positions(k, i).reshape(nelems, nb, nb).transpose(0, 2, 1).ravel()
+             for i, k in self.blocks[:self.off_diagonal]])
