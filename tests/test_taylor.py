@@ -74,7 +74,7 @@ def test_taylor_with_argyris_bending(rng):
 
 
 def test_taylor_detects_a_missing_tangent_term(rng):
-    """Dropping the geometric stiffness leaves a first-order remainder (issue 2, fact b)."""
+    """Dropping the geometric stiffness leaves a first-order remainder."""
     from skfem import asm
 
     from annulus.engine import forms
