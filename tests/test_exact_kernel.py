@@ -141,3 +141,22 @@ def test_relax_of_a_relaxed_block_costs_no_factorization(case, monkeypatch):
     E, E_ref = problem.energy(x1), reference.energy(x1_ref)
     # what can differ is one skipped step, whose decrement is below 1e-16 |E|, and round-off
     assert abs(E - E_ref) <= (exact.RELAX_TOLERANCE * 1e-2 + 1e3 * EPS) * abs(E_ref)
+
+
+def test_iteration_ratio_times_both_kinematics_at_equal_unknowns():
+    """validation.exact_cost.iteration_ratio: the FvK sector is the one with the closest number
+    of reduced unknowns (its neighbours are farther), every piece of the iteration is timed
+    for both, and the ratios are exact over FvK of the reported medians."""
+    from validation.exact_cost import ITERATION, _setup, iteration_ratio, ratio_markdown
+
+    report = iteration_ratio(6, repeats=1)
+    exact, fvk = report["exact"], report["fvk"]
+    n = fvk["elements_per_wavelength"]
+    gap = abs(fvk["unknowns"] - exact["unknowns"])
+    for neighbour in (n - 1, n + 1):
+        assert abs(_setup("fvk", neighbour).constraint(0.1).T.shape[1] - exact["unknowns"]) >= gap
+    for piece in (*ITERATION, "iteration"):
+        assert exact[piece] >= 0.0 and fvk[piece] > 0.0
+        assert report["ratio"][piece] == exact[piece] / fvk[piece]
+    assert exact["iteration"] >= max(exact[p] for p in ITERATION)
+    assert "| iteration |" in ratio_markdown(report)
