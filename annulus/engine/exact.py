@@ -54,6 +54,12 @@ RELAX_TOLERANCE = 1e-14
 #: per wavelength to Delta = 0.02).
 RELAX_ESTIMATE_MARGIN = 1e-2
 
+#: A later step of :meth:`ExactProblem.relax` reuses the call's factorization while the
+#: decrement has fallen at least this much since the previous step.  Newton's quadratic
+#: convergence gives that near a relaxed block (measured: 0.5 |E| -> 4e-10 |E| -> 7e-24
+#: |E|); a chord step whose tangent is off by ``delta`` gives ``delta^2``.
+RELAX_CHORD_CONTRACTION = 1e-4
+
 #: Argyris nodal DOF names (scikit-fem's order) and their power of ``h`` in the scaling.
 NODAL_DOFS = ("u", "u_x", "u_y", "u_xx", "u_xy", "u_yy")
 _NODAL_POWER = (0, 1, 1, 2, 2, 2)
@@ -351,10 +357,12 @@ class ExactProblem:
         stiff membrane (``Y / B ~ 12 / t^2``) is brought back near its minimum.  The
         minimizer calls it at every trial, so each step assembles only the in-plane
         residual and tangent (:func:`annulus.engine._exact_density.hessian_inplane`) and
-        reduces them with a cached map (:meth:`_inplane_reduction`).  A step whose
-        decrement, estimated with the last factorization of the block, is negligible
-        (:data:`RELAX_ESTIMATE_MARGIN`) is not factorized at all: most calls come at an
-        in-plane block that is already relaxed, or end with such a step.
+        reduces them with a cached map (:meth:`_inplane_reduction`).  Factorizations are
+        the bulk of its cost, so it computes one only when it pays: a call whose decrement,
+        estimated with the factorization kept from an earlier call, is negligible
+        (:data:`RELAX_ESTIMATE_MARGIN`) stops at once (many calls come at a block that is
+        already relaxed), and a later step of a call reuses the call's factorization
+        while that converges as fast as Newton would (:data:`RELAX_CHORD_CONTRACTION`).
 
         Returns
         -------
@@ -369,24 +377,39 @@ class ExactProblem:
         # The fields of each accepted trial serve its energy and the next linearization.
         f = self.fields(x)
         energy = self._energy(f, x)
+        factor, previous = None, None  # this call's factorization; the last decrement
         for _ in range(self.relax_steps):
             v = f.v
             r = T_b.T @ self._residual(v, components=2)
-            if self._relax_factor is not None and self._relax_factor[0] == constraint.key:
-                # The decrement r.K^-1 r estimated with the last factorization of this block
-                # (of this call, or of an earlier one with the same T): when even a hundred
-                # times that is below the tolerance, the step is not worth a factorization.
+            if factor is None and self._relax_factor is not None and (
+                    self._relax_factor[0] == constraint.key):
+                # The decrement r.K^-1 r estimated with the factorization of an earlier call
+                # with the same T: when even a hundred times that is below the tolerance,
+                # the block is relaxed and not worth a factorization.
                 if float(r @ self._relax_factor[1].solve(r)) <= (
                         RELAX_ESTIMATE_MARGIN * RELAX_TOLERANCE * abs(energy)):
                     break
-            factor = factorize(reduction(self._tangent(v, components=2)), inertia=False)
-            if factor is None:
-                break
-            self._relax_factor = (constraint.key, factor)
-            d = factor.solve(-r)
-            decrement = -float(r @ d)
-            if not decrement > RELAX_TOLERANCE * abs(energy):
-                break
+            d = None
+            if factor is not None:
+                # A later step reuses this call's factorization (a chord step) while the
+                # decrement it gives has fallen by RELAX_CHORD_CONTRACTION since the last
+                # step, as fast as the Newton step's would; otherwise it refactorizes.
+                d = factor.solve(-r)
+                decrement = -float(r @ d)
+                if not decrement > RELAX_TOLERANCE * abs(energy):
+                    break
+                if decrement > RELAX_CHORD_CONTRACTION * previous:
+                    d = None
+            if d is None:
+                factor = factorize(reduction(self._tangent(v, components=2)), inertia=False)
+                if factor is None:
+                    break
+                self._relax_factor = (constraint.key, factor)
+                d = factor.solve(-r)
+                decrement = -float(r @ d)
+                if not decrement > RELAX_TOLERANCE * abs(energy):
+                    break
+            previous = decrement
             move = T_b @ d
             for step in 0.5 ** np.arange(12):
                 trial = x.copy()
