@@ -14,6 +14,9 @@ FvK sector at equal unknowns (:func:`iteration_ratio`): the FvK mesh is the one 
 reduced unknowns are closest to the exact mesh's, both are measured in one process, back
 to back, the same way.
 
+``python -m validation.exact_cost path-ratio`` does the same over a whole short path
+(:func:`path_ratio`): CPU seconds per Newton iteration, predictors and relaxations included.
+
 ``python -m validation.exact_cost profile OUT`` runs the exact sector at 8 elements per
 wavelength to Delta = 0.02 (``annulus.simulation.run_scene`` into ``OUT``, as ``annulus
 run`` does) under ``cProfile`` with a CPU
@@ -92,9 +95,10 @@ def pieces(elements_per_wavelength: int = 24) -> dict[str, float]:
 ITERATION = ("linearize", "reduce", "factorize", "solve", "relax", "energy")
 
 
-def _setup(kinematics: str, elements_per_wavelength: int):
+def _setup(kinematics: str, elements_per_wavelength: int, **scene):
     return discretize(load_scene(None, {**SCENE, "kinematics": kinematics,
-                                        "elements_per_wavelength": elements_per_wavelength}))
+                                        "elements_per_wavelength": elements_per_wavelength,
+                                        **scene}))
 
 
 def _iteration(setup, delta: float):
@@ -205,6 +209,49 @@ def ratio_markdown(report: dict) -> str:
     return "\n".join(lines)
 
 
+def path_ratio(elements_per_wavelength: int = 8, delta_max: float = 0.004,
+               fvk_elements_per_wavelength: int | None = None) -> dict:
+    """CPU seconds per Newton iteration over a whole short path, exact against FvK.
+
+    Both sectors (FvK at equal unknowns, :func:`equal_unknowns_mesh`) follow the path from
+    the reference state to ``delta_max`` (``InnerLame.follow``: predictors, minimizer,
+    relaxations, cutbacks; setup and output excluded), one after the other in this process.
+    Per iteration is the path's CPU over its Newton iterations (the accepted solves'); the
+    counts of ``linearize`` calls (every minimizer iteration and predictor) are given too.
+
+    Returns
+    -------
+    dict
+        Per kinematics ``elements_per_wavelength``, ``unknowns``, ``steps``, ``iterations``,
+        ``linearize_calls``, ``cpu`` and ``per_iteration``; ``ratio`` of ``per_iteration``.
+    """
+    exact = _setup("exact", elements_per_wavelength, delta_max=delta_max)
+    if fvk_elements_per_wavelength is None:
+        fvk_elements_per_wavelength = equal_unknowns_mesh(
+            exact.constraint(delta_max).T.shape[1], delta_max)
+    runs = {"exact": (elements_per_wavelength, exact),
+            "fvk": (fvk_elements_per_wavelength,
+                    _setup("fvk", fvk_elements_per_wavelength, delta_max=delta_max))}
+    out: dict = {}
+    for name, (n, setup) in runs.items():
+        problem, calls = setup.problem, []
+        linearize = problem.linearize
+        problem.linearize = lambda x, f=linearize, c=calls: c.append(1) or f(x)
+        tic = time.process_time()
+        try:
+            steps = setup.follow()
+        finally:
+            del problem.linearize
+        cpu = time.process_time() - tic
+        iterations = sum(step.solve.iterations for step in steps)
+        out[name] = {"elements_per_wavelength": n,
+                     "unknowns": int(setup.constraint(delta_max).T.shape[1]),
+                     "steps": len(steps), "iterations": iterations,
+                     "linearize_calls": len(calls), "cpu": cpu, "per_iteration": cpu / iterations}
+    out["ratio"] = out["exact"]["per_iteration"] / out["fvk"]["per_iteration"]
+    return out
+
+
 def profile(folder: str, elements_per_wavelength: int = 8, delta_max: float = 0.02) -> str:
     """Calls and cumulative CPU seconds of :data:`PROFILED` over one exact sector run."""
     scene = load_scene(None, {**SCENE, "elements_per_wavelength": elements_per_wavelength,
@@ -224,7 +271,7 @@ def profile(folder: str, elements_per_wavelength: int = 8, delta_max: float = 0.
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m validation.exact_cost pieces|ratio|profile OUT``."""
+    """``python -m validation.exact_cost pieces|ratio|path-ratio|profile OUT``."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("pieces", help="one iteration's pieces, representative sector")
@@ -235,6 +282,11 @@ def main(argv: list[str] | None = None) -> int:
                    help="FvK mesh (default: the one with the closest number of unknowns)")
     r.add_argument("--delta", type=float, default=0.1)
     r.add_argument("--repeats", type=int, default=5)
+    t = sub.add_parser("path-ratio", help="CPU per Newton iteration of a short path, exact "
+                       "against FvK at equal unknowns")
+    t.add_argument("--elements-per-wavelength", type=int, default=8)
+    t.add_argument("--fvk-elements-per-wavelength", type=int, default=None)
+    t.add_argument("--delta-max", type=float, default=0.004)
     q = sub.add_parser("profile", help="CPU profile of a short exact sector run")
     q.add_argument("out", help="run folder (overwritten)")
     q.add_argument("--elements-per-wavelength", type=int, default=8)
@@ -243,6 +295,13 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "pieces":
         for key, value in pieces(args.elements_per_wavelength).items():
             print(f"{key:32s} {value:.3f}" if isinstance(value, float) else f"{key:32s} {value}")
+    elif args.command == "path-ratio":
+        report = path_ratio(args.elements_per_wavelength, args.delta_max,
+                            args.fvk_elements_per_wavelength)
+        for name in ("exact", "fvk"):
+            print(name, " ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
+                                 for k, v in report[name].items()))
+        print(f"exact / FvK per iteration {report['ratio']:.2f}")
     elif args.command == "ratio":
         print(ratio_markdown(iteration_ratio(args.elements_per_wavelength, args.delta,
                                              args.repeats, args.fvk_elements_per_wavelength)))
