@@ -5,6 +5,7 @@ factorizations."""
 import numpy as np
 import pytest
 import scipy.sparse as sp
+import scipy.sparse.linalg  # noqa: F401  (sp.linalg)
 
 from annulus.engine import _exact_density as density
 from annulus.engine import exact
@@ -160,3 +161,40 @@ def test_iteration_ratio_times_both_kinematics_at_equal_unknowns():
         assert report["ratio"][piece] == exact[piece] / fvk[piece]
     assert exact["iteration"] >= max(exact[p] for p in ITERATION)
     assert "| iteration |" in ratio_markdown(report)
+
+
+def test_relax_near_a_relaxed_block_factorizes_once(case, monkeypatch):
+    """Near a relaxed block (a small in-plane perturbation of one), relax factorizes once and
+    its later steps reuse that factorization (the decrement contracts as Newton's would);
+    it still stops only where the block's Newton decrement r.K^-1 r, computed afresh, is
+    within its tolerance (RELAX_TOLERANCE |E|; 10 % allowed for the reused factorization's
+    estimate, which the contraction test keeps within about 1 %)."""
+    space, _, x = case
+    problem = ExactProblem(space, Material(nu=0.3, t=0.05), w0=_w0, relax_steps=20)
+    constraint = _clamped(space)
+    x = constraint.expand(constraint.restrict(0.2 * x))
+    columns, eta = problem.relax(x, constraint)
+    y = constraint.restrict(x)
+    y[columns] += eta
+    rng = np.random.default_rng(9)
+    y[columns] += 1e-5 * np.abs(eta).max() * rng.standard_normal(columns.size)
+    x = constraint.expand(y)
+    decrement0 = _block_decrement(problem, constraint, x, columns)
+    calls = []
+    real = exact.factorize
+    monkeypatch.setattr(exact, "factorize", lambda *a, **k: calls.append(1) or real(*a, **k))
+    columns, eta = problem.relax(x, constraint)
+    y[columns] += eta
+    x = constraint.expand(y)
+    assert len(calls) == 1
+    tolerance = exact.RELAX_TOLERANCE * abs(problem.energy(x))
+    assert decrement0 > 1e6 * tolerance  # the perturbation needs several steps
+    assert _block_decrement(problem, constraint, x, columns) <= 1.1 * tolerance
+
+
+def _block_decrement(problem, constraint, x, columns):
+    """Newton decrement ``r . A^-1 r`` of the reduced in-plane block at ``x``."""
+    R, K = problem.linearize(x)
+    r = constraint.reduce(R)[columns]
+    A = sp.csc_matrix(constraint.reduce_matrix(K))[columns][:, columns]
+    return float(r @ sp.linalg.spsolve(A, r))
