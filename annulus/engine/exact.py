@@ -49,9 +49,10 @@ INTORDER = 8
 RELAX_TOLERANCE = 1e-14
 #: ... or when the decrement estimated with an earlier factorization of the in-plane block
 #: is at most this fraction of that tolerance: the estimate would have to be off by this
-#: factor for a step above the tolerance to be missed (within one call it agreed with the
-#: fresh decrement to 1e-4 or better at every step of the exact sector path at 8 elements
-#: per wavelength to Delta = 0.02).
+#: factor for a step above the tolerance to be missed (the estimate with the previous
+#: step's factorization agreed with the fresh decrement to 6e-3 or better, median 3e-7, at
+#: all 130 such steps of the exact sector path at 8 elements per wavelength to
+#: Delta = 0.02).
 RELAX_ESTIMATE_MARGIN = 1e-2
 
 #: A later step of :meth:`ExactProblem.relax` reuses the call's factorization while the
