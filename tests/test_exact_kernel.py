@@ -198,3 +198,20 @@ def _block_decrement(problem, constraint, x, columns):
     r = constraint.reduce(R)[columns]
     A = sp.csc_matrix(constraint.reduce_matrix(K))[columns][:, columns]
     return float(r @ sp.linalg.spsolve(A, r))
+
+
+def test_path_ratio_counts_the_iterations_of_both_paths():
+    """validation.exact_cost.path_ratio: both sectors follow the path, every Newton iteration
+    linearizes once (predictors add more calls, never fewer), per iteration is the path's
+    CPU over its iterations, and the problems' linearize is left as it was."""
+    from validation.exact_cost import path_ratio
+
+    report = path_ratio(6, delta_max=0.0005)
+    for name in ("exact", "fvk"):
+        r = report[name]
+        assert r["steps"] >= 1 and r["iterations"] >= r["steps"]
+        assert r["linearize_calls"] >= r["iterations"]
+        assert r["per_iteration"] == r["cpu"] / r["iterations"] > 0.0
+    assert abs(report["exact"]["unknowns"] - report["fvk"]["unknowns"]) < 0.1 * (
+        report["exact"]["unknowns"])
+    assert report["ratio"] == report["exact"]["per_iteration"] / report["fvk"]["per_iteration"]
