@@ -56,10 +56,10 @@ MODEL_KEYS = tuple(k for k in PREDICTION_UNITS if k not in _MODEL_INPUTS) + (
 #: Every catalog column, in order.
 COLUMNS = ("id", "status", "reason", "folder", *SCENE_KEYS, *MEASURED,
            *(f"model_{k}" for k in MODEL_KEYS))
-#: The scene values a case id is taken relative to (:func:`case_id`): the defaults of every
-#: :class:`~annulus.scenes.scene.Scene` key when ids became relative (catalog schema 2),
-#: frozen here so that changing a default later changes the id of no scene.  A key added to
-#: ``Scene`` later is compared with its own default instead, and left out of the hash there.
+#: The scene values a case id is taken relative to (:func:`case_id`): the scene defaults of
+#: catalog schema 2, fixed here so that a changed default moves no scene to another id.  A
+#: :class:`~annulus.scenes.scene.Scene` key not listed here is compared with its own default
+#: instead, and left out of the hash there.
 ID_DEFAULTS = {
     "w": 1.0,
     "t": 0.00267,
@@ -212,10 +212,10 @@ def _hash(table: dict) -> str:
 def migrate_case_folders(out: Path) -> dict[str, str]:
     """Rename the case folders of ``out`` that carry an id of catalog schema 1 to their id now.
 
-    Schema 1 hashed every scene key (:func:`case_id` before ``ID_DEFAULTS``).  A folder is
+    Schema 1 hashed every scene key (:func:`case_id` without ``ID_DEFAULTS``).  A folder is
     renamed when its name is that hash of its run's ``params`` completed with today's scene
     keys, and no folder has the new id yet; its catalog row takes the new id and folder.
-    :func:`run_sweep` calls this first, so a sweep made before the change is reused; a folder
+    :func:`run_sweep` calls this first, so a sweep folder of schema 1 is reused; a folder
     whose catalog already has the current schema is left alone (nothing is read).
 
     Returns

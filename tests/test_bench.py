@@ -5,6 +5,7 @@ import time
 import pytest
 
 from annulus import bench
+from annulus.bench import elements, speed
 
 TINY = dict(w=0.5, t=5e-3, n_r=3, n_theta=48, imperfection="mode 6", amplitude=2.0)
 
@@ -45,7 +46,7 @@ def test_speed_cap_stops_a_case_with_memory_error():
         return {}
 
     with pytest.raises(MemoryError, match="above the cap of 1 MB"):
-        bench._capped(busy, limit_mb=1.0)
+        speed._capped(busy, limit_mb=1.0)
 
 
 def test_newton_phases_report_every_piece():
@@ -66,13 +67,13 @@ def test_element_study_cases_and_report(tmp_path):
                                    "t": bench.REPRESENTATIVE["t"], "delta": 0.002})
                for n in (6, 8)]
     assert all(0 < s["stretching_share_outer"] < 1 for s in samples)
-    report = {"machine": bench._machine(), "quick": True, "rows": [cylinder, *samples],
+    report = {"machine": bench.machine(), "quick": True, "rows": [cylinder, *samples],
               "load_average": (1.0, 1.0, 1.0), "wall_s": 1.0}
-    bench._element_errors(report)
+    elements._element_errors(report)
     assert report["reference"]["n"] == 8
     expected = abs(samples[0]["energy_outer_at"] / samples[1]["energy_outer_at"] - 1)
     assert samples[0]["energy_error"] == pytest.approx(expected)
     text = bench.elements_markdown(report)
     assert "| 0.001 | dkt+P3 | 4x2 |" in text and "reference" in text
-    bench._element_plots(report, tmp_path)
+    elements._element_plots(report, tmp_path)
     assert (tmp_path / "elements.png").exists()

@@ -1,4 +1,4 @@
-"""The Lamé wrinkled-zone extent against tau (issue 14; Davidovitch et al., PNAS 2011).
+"""The Lamé wrinkled-zone extent against tau (Davidovitch et al., PNAS 2011).
 
 An annulus of width w = 1 under the rim tensions ``T_in = tau T_out`` (``T_out = 1 N/m``,
 ``annulus.scenes.lame``) wrinkles radially beyond ``tau_c = 2 R**2 / (1 + R**2)``.  The

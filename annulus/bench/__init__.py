@@ -1,0 +1,65 @@
+"""``annulus bench``: four studies of run time, error and robustness, one module each.
+
+- :mod:`~annulus.bench.work_precision` -- run time against error (``annulus bench``):
+  the cylinder roll-up and the representative sample's sector, with the speed targets;
+- :mod:`~annulus.bench.speed` -- the speed targets and the cost of one Newton iteration;
+- :mod:`~annulus.bench.stress` -- the stress matrix (``annulus bench --stress``,
+  docs/robustness.md);
+- :mod:`~annulus.bench.elements` -- the bending-element study (``annulus bench
+  --elements``, docs/elements.md).
+
+:mod:`~annulus.bench.common` holds what they share: every case runs in its own process so
+that its peak memory (``ru_maxrss``) is its own; timing is reported, never asserted.
+"""
+
+from __future__ import annotations
+
+from .common import (
+    PAPER_CORE_SECONDS,
+    REPRESENTATIVE,
+    THICKNESSES,
+    WIDTHS,
+    cylinder_case,
+    isolated,
+    machine,
+    scene_case,
+)
+from .elements import (
+    ELEMENT_PAIRS,
+    ELEMENT_REFERENCE,
+    element_case,
+    element_cases,
+    elements_markdown,
+    run_elements,
+)
+from .speed import (
+    SPEED_RESIDENT_MB,
+    newton_phases,
+    newton_phases_case,
+    speed_case,
+    speed_markdown,
+    speed_report,
+)
+from .stress import run_stress, stress_case, stress_markdown, stress_mode, stress_runs
+from .work_precision import markdown, run_bench
+
+
+def validation_cylinder():
+    """:mod:`validation.cylinder`, the roll-up case with a known energy.
+
+    The benchmarks import :mod:`validation` here, in their package module: the layout's
+    import rule (tests/test_layout.py) names the command-line layer by its package modules.
+    """
+    from validation import cylinder
+
+    return cylinder
+
+
+__all__ = [
+    "ELEMENT_PAIRS", "ELEMENT_REFERENCE", "PAPER_CORE_SECONDS", "REPRESENTATIVE",
+    "SPEED_RESIDENT_MB", "THICKNESSES", "WIDTHS", "cylinder_case", "element_case",
+    "element_cases", "elements_markdown", "isolated", "machine", "markdown", "newton_phases",
+    "newton_phases_case", "run_bench", "run_elements", "run_stress", "scene_case",
+    "speed_case", "speed_markdown", "speed_report", "stress_case", "stress_markdown",
+    "stress_mode", "stress_runs", "validation_cylinder",
+]
