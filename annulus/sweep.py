@@ -466,8 +466,8 @@ def run_sweep(
     Raises
     ------
     ValueError
-        A bad case, two equal cases, ``out`` not a folder or ``workers < 1``; nothing has
-        been started then.
+        A bad case, two equal cases, ``out`` not a writable folder or ``workers < 1``;
+        nothing has been started then.
     OSError
         The scheduler cannot be reached (nothing started either).
     KeyboardInterrupt
@@ -485,8 +485,9 @@ def run_sweep(
     out = Path(out)
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"sweep folder {out} exists and is not a folder")
+    # A sweep folder holds no run of its own, so only whether it can be a writable folder is
+    # checked (a file, a path under a file, a folder that cannot be written).
+    io.check_folder(out, overwrite=True)
     if not cases:
         raise ValueError("the sweep has no cases")
     scenes = expand({"case": list(cases)})

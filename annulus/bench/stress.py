@@ -102,8 +102,19 @@ def stress_runs(quick: bool) -> list[tuple[str, dict]]:
     return runs[:4] + runs[-6:-3] if quick else runs
 
 
+def failed_runs(rows: list[dict]) -> list[dict]:
+    """The runs of ``rows`` that did not pass every check (a run that raised has none)."""
+    return [r for r in rows if not (r.get("checks") and all(r["checks"].values()))]
+
+
 def run_stress(out: Path, quick: bool) -> list[dict]:
-    """Run the stress matrix; write ``stress.md``, ``stress.json`` and the thin-limit plot."""
+    """Run the stress matrix; write ``stress.md``, ``stress.json`` and the thin-limit plot.
+
+    Returns
+    -------
+    list of dict
+        Every run's row: the matrix, then the thin-limit runs.
+    """
     out.mkdir(parents=True, exist_ok=True)
     rows = [isolated(stress_case, label=label, **kwargs) for label, kwargs in stress_runs(quick)]
     # At 12 elements per wavelength the thinnest sheets lock (docs/robustness.md); the trend
@@ -116,7 +127,7 @@ def run_stress(out: Path, quick: bool) -> list[dict]:
                                                 default=float))
     (out / "stress.md").write_text(stress_markdown(rows, thin))
     _thin_plot(thin, out / "thin_limit.png")
-    return rows
+    return rows + thin
 
 
 def stress_markdown(rows: list[dict], thin: list[dict]) -> str:
@@ -126,12 +137,10 @@ def stress_markdown(rows: list[dict], thin: list[dict]) -> str:
              "m | energy J | stretching share (outer) | alpha_in (FvK model) | "
              "alpha_out (model) | checks |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    failures = []
+    failures = failed_runs(rows + thin)
     for r in rows + thin:
         checks = r.get("checks", {})
-        ok = bool(checks) and all(checks.values())
-        if not ok:
-            failures.append(r)
+        ok = r not in failures
         if "error" in r or "m" not in r:
             lines.append(f"| {r.get('label')} | {r.get('steps', 0)} | | | | | "
                          f"{r.get('wall_s', 0):.0f} | | | | | | FAIL: "

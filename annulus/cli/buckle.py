@@ -46,10 +46,11 @@ def buckle(args: argparse.Namespace) -> int:
                                scene.grading, scene.membrane_order)
     tilt = buckling.tilt(modes[0].strip, material)
     critical = min(modes, key=lambda b: b.delta_c)
+    edge = range_edge(critical.m, args.modes)
     record = {
         "modes": [{"m": b.m, "delta_c": b.delta_c, "overtones": b.higher.tolist()}
                   for b in modes],
-        "critical": {"m": critical.m, "delta_c": critical.delta_c},
+        "critical": {"m": critical.m, "delta_c": critical.delta_c, "edge": edge},
         "tilt": {"m": 1, "delta_c": tilt.delta_c, "bending": tilt.bending,
                  "geometric": tilt.geometric, "geometric_closed_form": tilt.closed_form},
         "inputs": {"w": scene.w, "t": scene.t, "E": scene.E, "nu": scene.nu,
@@ -74,7 +75,32 @@ def buckle(args: argparse.Namespace) -> int:
         print(f"{b.m:>4} {b.delta_c:>12.5e} {b.delta_c * scale:>15.5g}")
     print(f"critical m = {critical.m}, Delta_c = {critical.delta_c:.5e}"
           + ("" if folder is None else f"; modes written to {folder}"))
+    if edge is not None:
+        print(edge_note(critical.m, args.modes, edge))
     return 0
+
+
+def range_edge(m: int, modes: range) -> str | None:
+    """Where the scan's minimum ``m`` lies: ``"lower"`` or ``"upper"`` end of ``modes``, or None.
+
+    A minimum at an end of the scanned range is a minimum of the range only: Delta_c may
+    fall further beyond it.  The lower end m = 2 is no such end (m = 1 is the tilt, whose
+    Delta_c is 0 and which is reported apart).
+    """
+    if m == modes[-1]:
+        return "upper"
+    if m == modes[0] and m > 2:
+        return "lower"
+    return None
+
+
+def edge_note(m: int, modes: range, edge: str) -> str:
+    """The line that says the minimum lies on an end of the scanned range, and what to scan."""
+    low, high = modes[0], modes[-1]
+    wider = f"2..{high}" if edge == "lower" else f"{low}..{max(2 * high, high + 10)}"
+    beyond = f"m < {m}" if edge == "lower" else f"m > {m}"
+    return (f"m = {m} is the {edge} end of the scanned range {low}..{high}: the minimum over "
+            f"all m may lie at {beyond}; scan a wider range (--modes {wider})")
 
 
 def add(commands) -> None:
@@ -84,7 +110,8 @@ def add(commands) -> None:
     for key in BUCKLE_FLAGS:
         parser.add_argument(f"--{key}", dest=key, type=finite, default=None)
     parser.add_argument("--modes", type=mode_range, default=range(2, 61), metavar="A..B",
-                        help="wavenumbers (default 2..60)")
+                        help="wavenumbers (default 2..60); a minimum on an end of the range "
+                        "is said to be one")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--out", default=None, metavar="DIR",
                         help="write buckling.json and the modes as mode_MMM.vtu")

@@ -35,7 +35,16 @@ def user_input(*kinds: type[Exception]) -> Iterator[None]:
     try:
         yield
     except caught as err:
-        raise UsageError(str(err)) from None
+        raise UsageError(one_line(err)) from None
+
+
+def one_line(err: Exception) -> str:
+    """The message of ``err`` on one line; an ``OSError`` as ``<path>: <reason>``."""
+    if isinstance(err, OSError) and err.strerror:
+        text = err.strerror if err.filename is None else f"{err.filename}: {err.strerror}"
+    else:
+        text = str(err)
+    return " ".join(text.split())
 
 
 def report(err: UsageError) -> int:

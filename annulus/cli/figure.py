@@ -13,14 +13,13 @@ def figure(args: argparse.Namespace) -> int:
     """Make the figure(s) into ``--out``; their runs go into ``OUT/cases``."""
     from dataclasses import replace
 
-    from ..figures import FIGURES, FULL, QUICK, FigureError, make_figure
+    from ..figures import FIGURES, FULL, QUICK, FigureError, choices, make_figure
     from ..scenes import MIN_ELEMENTS_PER_WAVELENGTH
 
     if args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
     if args.name != "all" and args.name not in FIGURES:
-        raise UsageError(f"unknown figure {args.name!r}; choose one of {', '.join(FIGURES)} "
-                         "or all")
+        raise UsageError(f"unknown figure {args.name!r}; choose one of {choices()}")
     size = replace(QUICK if args.quick else FULL, kinematics=args.kinematics)
     if args.elements_per_wavelength is not None:
         if args.elements_per_wavelength < MIN_ELEMENTS_PER_WAVELENGTH:
@@ -34,8 +33,9 @@ def figure(args: argparse.Namespace) -> int:
     except FigureError as err:
         print(f"annulus: figure {args.name} failed: {err}", file=sys.stderr)
         return 1
-    if records:
-        print(f"runs: {records[0]['runs_wall_s']:.0f} s ({args.out}/catalog.csv)")
+    if records and records[0]["runs"]:
+        print(f"runs: {records[0]['runs']}, {records[0]['runs_wall_s']:.0f} s "
+              f"({args.out}/catalog.csv)")
     for r in records:
         print(f"{args.out}/fig{r['figure']}.png, .json, .md written ({r['wall_s']:.0f} s)")
     return 0
@@ -43,8 +43,10 @@ def figure(args: argparse.Namespace) -> int:
 
 def add(commands) -> None:
     """Add ``figure`` to the subcommands ``commands``."""
+    from ..figures import choices
+
     parser = commands.add_parser("figure", help="make one of the paper's figures (or all)")
-    parser.add_argument("name", help="2b, 3, 4a, 4b, 4c, 5, S4, S5a, S5b or all")
+    parser.add_argument("name", help=choices())
     parser.add_argument("--quick", action="store_true", help="coarse mesh, fewest samples")
     parser.add_argument("--out", default="figures", help="output folder (runs in OUT/cases)")
     parser.add_argument("--workers", type=int, default=2, help="local Dask worker processes")

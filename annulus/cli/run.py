@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from .errors import UsageError, user_input, warn
-from .flags import RUN_FLAGS, add_run_flags
+from .flags import RUN_FLAGS, add_run_flags, flag
 from .interrupt import stop_on_signals
 
 #: Result folder of ``annulus run`` without ``--out``.
@@ -23,11 +23,13 @@ def run(args: argparse.Namespace) -> int:
     overrides = {key: getattr(args, key) for key in RUN_FLAGS}
     resume = None
     if args.resume is not None:
-        given = [key for key, value in overrides.items() if value is not None]
+        given = [flag(key) for key, value in overrides.items() if value is not None]
         if given or args.scene is not None or args.overwrite:
-            dropped = given + (["scene"] if args.scene else []) + (
+            dropped = given + ([args.scene] if args.scene else []) + (
                 ["--overwrite"] if args.overwrite else [])
-            raise UsageError(f"--resume continues a run with its own inputs; drop {dropped}")
+            raise UsageError(f"--resume continues a run with its own inputs; drop {dropped} "
+                             f"(other inputs are a new run: give them with another --out; "
+                             f"this run's inputs are in {Path(args.resume) / 'result.json'})")
         if args.out is not None and Path(args.out).resolve() != Path(args.resume).resolve():
             raise UsageError(f"--resume continues the run in its own folder {args.resume}; "
                              f"drop --out {args.out}")

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from .errors import UsageError, user_input
+from .interrupt import stop_on_signals
 
 
 def sweep(args: argparse.Namespace) -> int:
@@ -16,9 +17,13 @@ def sweep(args: argparse.Namespace) -> int:
     if args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
     out = Path(args.out if args.out is not None else Path("sweeps") / Path(args.spec).stem)
+    with user_input(ValueError, OSError):
+        cases = load_spec(args.spec)
     try:
-        with user_input(ValueError, OSError):
-            cases = load_spec(args.spec)
+        # SIGTERM (``timeout``, a batch scheduler) stops the sweep as Ctrl-C does: the local
+        # cluster is shut down, each stopped case is marked interrupted in its result.json
+        # and the catalog (run_sweep), and a rerun resumes it.
+        with stop_on_signals(), user_input(ValueError, OSError):
             rows = run_sweep(cases, out, workers=args.workers, scheduler=args.scheduler,
                              quiet=args.quiet)
     except KeyboardInterrupt:

@@ -28,6 +28,9 @@ def cylinder(args: argparse.Namespace) -> int:
     cases = validation_cases().cylinder
     if args.kinematics == "exact":
         return roll(args)
+    if args.roll is not None:
+        raise UsageError(f"--roll {args.roll:g} needs --kinematics exact: the FvK roll-up "
+                         "always closes the full 2 pi cylinder")
     material = _material(args)
     try:
         out = cases.run(cases.CylinderCase(material=material, membrane_order=args.order,
@@ -61,10 +64,11 @@ def roll(args: argparse.Namespace) -> int:
     exact_roll = validation_cases().exact_roll
 
     material = _material(args)
-    if not 0.0 < args.roll <= 1.0:
-        raise UsageError(f"--roll (fraction of the 2 pi roll) must lie in (0, 1], got {args.roll}")
+    fraction = 1.0 if args.roll is None else args.roll
+    if not 0.0 < fraction <= 1.0:
+        raise UsageError(f"--roll (fraction of the 2 pi roll) must lie in (0, 1], got {fraction}")
     with user_input(RuntimeError):
-        out = exact_roll.run_roll(exact_roll.RollCase(material=material), kappa=args.roll)
+        out = exact_roll.run_roll(exact_roll.RollCase(material=material), kappa=fraction)
     record = {"energy": out.energy, "exact": out.exact, "rel_error": out.rel_error,
               "wall_s": out.wall_s, "E": material.E, "nu": material.nu, "t": material.t,
               "circularity": out.circularity}
@@ -181,8 +185,9 @@ def add(commands) -> None:
     roll_up.add_argument("--json", action="store_true", help="print one JSON object")
     roll_up.add_argument("--kinematics", choices=("fvk", "exact"), default="fvk",
                          help="FvK (default) or geometrically exact (docs/exact.md)")
-    roll_up.add_argument("--roll", type=finite, default=1.0,
-                         help="exact only: fraction of the full 2 pi roll (1 closes it)")
+    roll_up.add_argument("--roll", type=finite, default=None,
+                         help="with --kinematics exact only: fraction of the full 2 pi roll "
+                         "(default 1, which closes it)")
     roll_up.set_defaults(handler=cylinder)
 
     threshold = cases.add_parser("lame-threshold",

@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from .. import io
 from . import fig2b, fig3, fig4a, fig4b, fig4c, fig5, figS4, figS5a, figS5b, lame_extent
 from .common import FULL, QUICK, SIZES, FigureError, Size, run_cases
 
@@ -19,7 +20,7 @@ from .common import FULL, QUICK, SIZES, FigureError, Size, run_cases
 FIGURES = {"2b": fig2b, "3": fig3, "4a": fig4a, "4b": fig4b, "4c": fig4c, "5": fig5,
            "S4": figS4, "S5a": figS5a, "S5b": figS5b, "lame-extent": lame_extent}
 
-__all__ = ["FIGURES", "FULL", "QUICK", "SIZES", "FigureError", "Size", "make_figure"]
+__all__ = ["FIGURES", "FULL", "QUICK", "SIZES", "FigureError", "Size", "choices", "make_figure"]
 
 
 def make_figure(name: str, out: Path, size: Size = FULL, workers: int = 2,
@@ -33,19 +34,21 @@ def make_figure(name: str, out: Path, size: Size = FULL, workers: int = 2,
     Returns
     -------
     list of dict
-        The JSON record of each figure made, with its ``wall_s``.
+        The JSON record of each figure made, with its ``wall_s``, the number of simulation
+        runs of the call (``runs``: none for model-only figures) and their ``runs_wall_s``.
 
     Raises
     ------
     ValueError
-        Unknown figure name.
+        Unknown figure name, or ``out`` cannot be a writable folder (nothing is run).
     FigureError
         A run failed or a fit is impossible; earlier runs stay in ``out/cases``.
     """
     names = list(FIGURES) if name == "all" else [name]
     unknown = [n for n in names if n not in FIGURES]
     if unknown:
-        raise ValueError(f"unknown figure {name!r}; choose one of {', '.join(FIGURES)} or all")
+        raise ValueError(f"unknown figure {name!r}; choose one of {choices()}")
+    io.check_folder(Path(out), overwrite=True)  # figures and their runs' folder: no run of its own
     tic = time.perf_counter()
     scenes = []
     for n in names:
@@ -57,5 +60,11 @@ def make_figure(name: str, out: Path, size: Size = FULL, workers: int = 2,
     for n in names:
         tic = time.perf_counter()
         record = FIGURES[n].make(Path(out), size)
-        records.append({**record, "wall_s": time.perf_counter() - tic, "runs_wall_s": runs_s})
+        records.append({**record, "wall_s": time.perf_counter() - tic, "runs_wall_s": runs_s,
+                        "runs": len(scenes)})
     return records
+
+
+def choices() -> str:
+    """The names ``annulus figure`` takes: every figure of :data:`FIGURES`, or ``all``."""
+    return f"{', '.join(FIGURES)} or all"
