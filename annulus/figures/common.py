@@ -55,6 +55,17 @@ class Size:
     amplitudes: tuple[float, ...]
     kinematics: str = "fvk"
 
+    @property
+    def resolves_energy(self) -> bool:
+        """Whether the mesh resolves the outer-region energy and the rim strains.
+
+        That takes :data:`~annulus.scenes.ONE_PERCENT_RESOLUTION` elements per wavelength
+        (1 % on the outer energy, docs/performance.md); a coarser mesh is stiffer, and the
+        comparisons that need those values are marked ``resolved: false``
+        (docs/figures.md, "Quick figures").
+        """
+        return self.elements_per_wavelength >= ONE_PERCENT_RESOLUTION
+
 
 #: The 1 %-accurate mesh (docs/performance.md) and the paper's sample counts.
 FULL = Size("full", ONE_PERCENT_RESOLUTION, 0.02, 16, (5.0, 1.0, 0.2, 0.05))
@@ -144,9 +155,19 @@ def fixed(value: float, digits: int = 4) -> str:
     return text.lstrip("-") if float(text) == 0.0 else text
 
 
-def row(quantity: str, paper, ours, note: str) -> dict:
-    """One comparison row: the paper's value, this project's, and what explains the difference."""
-    return {"quantity": quantity, "paper": paper, "this_project": ours, "note": note}
+#: What the table shows instead of a value its figure's size cannot resolve.
+NOT_RESOLVED = "not resolved at this size"
+
+
+def row(quantity: str, paper, ours, note: str, resolved: bool = True) -> dict:
+    """One comparison row: the paper's value, this project's, and what explains the difference.
+
+    ``resolved`` False marks a value the figure's size cannot resolve (a coarse mesh, an
+    amplitude series that is not monotonic): the JSON keeps the value with
+    ``resolved: false``, the table and the image say it is not resolved instead of showing it.
+    """
+    return {"quantity": quantity, "paper": paper, "this_project": ours, "note": note,
+            "resolved": bool(resolved)}
 
 
 def _cell(value) -> str:
@@ -158,7 +179,8 @@ def _cell(value) -> str:
 def markdown_table(comparison: list[dict]) -> str:
     """The comparison rows as a markdown table."""
     lines = ["| quantity | paper | this project | note |", "|---|---|---|---|"]
-    lines += [f"| {r['quantity']} | {_cell(r['paper'])} | {_cell(r['this_project'])} | "
+    lines += [f"| {r['quantity']} | {_cell(r['paper'])} | "
+              f"{_cell(r['this_project']) if r.get('resolved', True) else NOT_RESOLVED} | "
               f"{r['note']} |" for r in comparison]
     return "\n".join(lines) + "\n"
 
@@ -181,6 +203,10 @@ def write_outputs(out: Path, name: str, title: str, fig, data: dict,
     if size.kinematics != "fvk":  # FvK is the paper-comparison default; say when it is not
         fig.text(0.99, 0.005, f"{size.kinematics} kinematics", ha="right", va="bottom",
                  fontsize=7)
+    unresolved = [r["quantity"] for r in comparison if not r.get("resolved", True)]
+    if unresolved:
+        fig.text(0.01, 0.005, f"{size.name} size: not resolved: {'; '.join(unresolved)}",
+                 ha="left", va="bottom", fontsize=6, color="C3", wrap=True)
     fig.savefig(out / f"fig{name}.png", dpi=120)
     pyplot().close(fig)
     record = {"figure": name, "title": title, "size": size.name,
@@ -190,6 +216,9 @@ def write_outputs(out: Path, name: str, title: str, fig, data: dict,
     text = (f"# Fig. {name}: {title}\n\nSize `{size.name}` "
             f"({size.elements_per_wavelength} elements per wavelength, {size.kinematics} "
             f"kinematics). Data: `fig{name}.json`.\n\n"
+            + (f"Rows marked *{NOT_RESOLVED}* need a value this size cannot resolve "
+               "(docs/figures.md, \"Quick figures\"); the JSON keeps it with "
+               "`resolved: false`.\n\n" if unresolved else "")
             + markdown_table(comparison))
     (out / f"fig{name}.md").write_text(text)
     return record

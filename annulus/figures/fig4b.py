@@ -172,11 +172,11 @@ def make(out: Path, size: Size) -> dict:
                 "" if size.kinematics == "exact" else ": FvK keeps only the leading in-plane "
                 "terms, so a 3-D bond length is not what it holds small")),
         row(f"slope ({own})", 1.0, f"{fvk['slope']:.3g} ± {fvk['slope_err']:.2g}",
-            "the strain the energy sees"),
+            "the strain the energy sees", resolved=size.resolves_energy),
         row(f"prefactor ({own})", PAPER_PREFACTOR,
             f"{fvk['prefactor']:.3g} ± {fvk['prefactor_err']:.2g}",
             f"ratio to the paper {fvk['prefactor'] / PAPER_PREFACTOR:.2f}; m imposed, "
-            "one-wavelength sector"),
+            "one-wavelength sector", resolved=size.resolves_energy),
         row("samples", "not stated", len(samples), "paper's (t, w) grid, m in 7..35"),
         row(f"curvature part of a bond-length measure at node spacing {PAPER_SPACING:g}",
             "not given (its largest element ≈ 0.01)",

@@ -56,6 +56,22 @@ def _extrapolate(a: np.ndarray, y: np.ndarray) -> dict:
             "slope": fit["slope"]}
 
 
+def resolution(size: Size, series: list[dict]) -> tuple[bool, bool]:
+    """Whether U_sim is resolved, and whether its ratios' extrapolation to zero amplitude is.
+
+    U_sim needs the 1 % mesh (:attr:`Size.resolves_energy`).  The extrapolation needs that and
+    an amplitude series whose two U_sim ratios are monotonic in the amplitude: a line through
+    points that turn back says nothing about its value at zero.
+    """
+    energy = size.resolves_energy
+    order = np.argsort([s["amplitude"] for s in series])
+    monotonic = len(series) >= 2 and all(
+        np.all(np.diff(d) > 0) or np.all(np.diff(d) < 0)
+        for d in (np.array([series[k][key] for k in order])
+                  for key in ("ratio_model_over_sim", "ratio_kappa_over_sim")))
+    return energy, bool(energy and monotonic)
+
+
 def make(out: Path, size: Size) -> dict:
     """Run the amplitude series and draw Fig. 5 into ``out``."""
     records = run_cases(cases(size), out)
@@ -96,29 +112,32 @@ def make(out: Path, size: Size) -> dict:
     fig.tight_layout()
     lo = min(size.amplitudes)
     quotient = model_0["at_zero"] / kappa_0["at_zero"]
+    energy, extrapolated = resolution(size, series)
     paper_quotient = PAPER_RATIO_MODEL / PAPER_RATIO_KAPPA
     comparison = [
         row("U_model / U_sim (slopes, zero amplitude)", PAPER_RATIO_MODEL, model_0["at_zero"],
             f"{(model_0['at_zero'] / PAPER_RATIO_MODEL - 1) * 100:+.0f} % against the paper; "
             f"at amplitude {lo:g} t: {best['ratio_model_over_sim']:.3g}; it changes by "
-            f"{model_0['slope']:+.3g} per unit amplitude (t)"),
+            f"{model_0['slope']:+.3g} per unit amplitude (t)", resolved=extrapolated),
         row("U_kappa / U_sim (slopes, zero amplitude)", PAPER_RATIO_KAPPA, kappa_0["at_zero"],
             f"{(kappa_0['at_zero'] / PAPER_RATIO_KAPPA - 1) * 100:+.0f} % against the paper; "
-            f"at amplitude {lo:g} t: {best['ratio_kappa_over_sim']:.3g}"),
+            f"at amplitude {lo:g} t: {best['ratio_kappa_over_sim']:.3g}", resolved=extrapolated),
         row("U_model / U_kappa (zero amplitude)", round(paper_quotient, 3), quotient,
             f"{quotient / paper_quotient - 1:+.1%} against the paper's quotient; it does not "
             "involve U_sim"),
         row("U_sim at Δ = 0.267, zero amplitude (J)", "not given", sim_0["at_zero"],
-            "linear extrapolation of the final outer energies"),
+            "linear extrapolation of the final outer energies", resolved=extrapolated),
         row("linear in Δ", "yes (Elastica-like)",
             f"slope/intercept of U_sim: {best['fits']['U_sim']['slope']:.3g} J, "
-            f"{best['fits']['U_sim']['intercept']:.3g} J", f"fit over Δ ≥ {FIT_FROM}"),
+            f"{best['fits']['U_sim']['intercept']:.3g} J", f"fit over Δ ≥ {FIT_FROM}",
+            resolved=energy),
     ]
     data = {"w": W, "t": T, "m": M, "fit_from": FIT_FROM,
             "ratio_model_over_sim": model_0["at_zero"],
             "ratio_kappa_over_sim": kappa_0["at_zero"],
             "model_over_kappa": model_0["at_zero"] / kappa_0["at_zero"],
             "extrapolation": {"model": model_0, "kappa": kappa_0, "U_sim_final": sim_0},
+            "resolved": {"U_sim": energy, "extrapolation": extrapolated},
             "amplitude_series": series}
     return write_outputs(out, "5", "outer-region energy: simulation, cone model, ⟨κ²⟩", fig,
                          data, comparison, size)

@@ -61,7 +61,8 @@ def make(out: Path, size: Size) -> dict:
     outer_sum = float(ring[outer].sum())
     comparison = [
         row("sim / cone at the first outer ring (r − 1 = w/4)", PAPER_MIDDLE_RATIO,
-            float(ratios[0]), "paper: 'ring energy 40 percent smaller than the cone model'"),
+            float(ratios[0]), "paper: 'ring energy 40 percent smaller than the cone model'",
+            resolved=size.resolves_energy),
         row("sim / cone at the outermost ring", "≈ 1 (matched there)", float(ratios[1]),
             "K is measured on the rim itself; the last ring is half an element inside it"),
         row("hashed area = U_sim (J)", "Fig. 5's right-most lower point", outer_sum,
