@@ -159,6 +159,13 @@ def fixed(value: float, digits: int = 4) -> str:
 NOT_RESOLVED = "not resolved at this size"
 
 
+def coarse_note(size: Size) -> str:
+    """Why a value that needs the resolved energy or strain is not resolved at ``size``."""
+    return (f"{size.elements_per_wavelength} elements per wavelength, below the "
+            f"{ONE_PERCENT_RESOLUTION} that resolve the outer energy to 1 %: the coarse mesh "
+            "is stiffer (docs/figures.md, \"Quick figures\")")
+
+
 def row(quantity: str, paper, ours, note: str, resolved: bool = True) -> dict:
     """One comparison row: the paper's value, this project's, and what explains the difference.
 
@@ -204,7 +211,8 @@ def write_outputs(out: Path, name: str, title: str, fig, data: dict,
         fig.text(0.99, 0.005, f"{size.kinematics} kinematics", ha="right", va="bottom",
                  fontsize=7)
     unresolved = [r["quantity"] for r in comparison if not r.get("resolved", True)]
-    if unresolved:
+    if unresolved:  # below the axes' labels, in a strip made for it
+        fig.subplots_adjust(bottom=min(fig.subplotpars.bottom + 0.06, 0.5))
         fig.text(0.01, 0.005, f"{size.name} size: not resolved: {'; '.join(unresolved)}",
                  ha="left", va="bottom", fontsize=6, color="C3", wrap=True)
     fig.savefig(out / f"fig{name}.png", dpi=120)

@@ -18,7 +18,17 @@ from pathlib import Path
 import numpy as np
 
 from ..observe.measurements import deformed_points
-from .common import Size, final_state, line_fit, pyplot, row, run_cases, sample_scene, write_outputs
+from .common import (
+    Size,
+    coarse_note,
+    final_state,
+    line_fit,
+    pyplot,
+    row,
+    run_cases,
+    sample_scene,
+    write_outputs,
+)
 
 #: (w, t, m); the first six are the ``--quick`` set; the slowest (thin and wide) come last.
 #: They include the samples of Fig. 4a (0.33, 2.67e-4, 25), 4c's profiles (1, 6.67e-4, 25)
@@ -172,11 +182,13 @@ def make(out: Path, size: Size) -> dict:
                 "" if size.kinematics == "exact" else ": FvK keeps only the leading in-plane "
                 "terms, so a 3-D bond length is not what it holds small")),
         row(f"slope ({own})", 1.0, f"{fvk['slope']:.3g} ± {fvk['slope_err']:.2g}",
-            "the strain the energy sees", resolved=size.resolves_energy),
+            "the strain the energy sees" if size.resolves_energy else coarse_note(size),
+            resolved=size.resolves_energy),
         row(f"prefactor ({own})", PAPER_PREFACTOR,
             f"{fvk['prefactor']:.3g} ± {fvk['prefactor_err']:.2g}",
             f"ratio to the paper {fvk['prefactor'] / PAPER_PREFACTOR:.2f}; m imposed, "
-            "one-wavelength sector", resolved=size.resolves_energy),
+            "one-wavelength sector" if size.resolves_energy else coarse_note(size),
+            resolved=size.resolves_energy),
         row("samples", "not stated", len(samples), "paper's (t, w) grid, m in 7..35"),
         row(f"curvature part of a bond-length measure at node spacing {PAPER_SPACING:g}",
             "not given (its largest element ≈ 0.01)",

@@ -16,7 +16,17 @@ from pathlib import Path
 
 import numpy as np
 
-from .common import FigureError, Size, line_fit, pyplot, row, run_cases, sample_scene, write_outputs
+from .common import (
+    FigureError,
+    Size,
+    coarse_note,
+    line_fit,
+    pyplot,
+    row,
+    run_cases,
+    sample_scene,
+    write_outputs,
+)
 
 W, T, M = 1.0, 6.67e-4, 25
 #: Lower end of the fitted Δ range: excludes the flat start and the onset of wrinkling.
@@ -113,24 +123,29 @@ def make(out: Path, size: Size) -> dict:
     lo = min(size.amplitudes)
     quotient = model_0["at_zero"] / kappa_0["at_zero"]
     energy, extrapolated = resolution(size, series)
+    # An unresolved row says why instead of how far its value lies from the paper's.
+    why = None if extrapolated else coarse_note(size) if not energy else (
+        "the U_sim ratios are not monotonic in the amplitude (amplitude_series): a line "
+        "through them says nothing at zero amplitude")
     paper_quotient = PAPER_RATIO_MODEL / PAPER_RATIO_KAPPA
     comparison = [
         row("U_model / U_sim (slopes, zero amplitude)", PAPER_RATIO_MODEL, model_0["at_zero"],
-            f"{(model_0['at_zero'] / PAPER_RATIO_MODEL - 1) * 100:+.0f} % against the paper; "
-            f"at amplitude {lo:g} t: {best['ratio_model_over_sim']:.3g}; it changes by "
+            why or f"{(model_0['at_zero'] / PAPER_RATIO_MODEL - 1) * 100:+.0f} % against the "
+            f"paper; at amplitude {lo:g} t: {best['ratio_model_over_sim']:.3g}; it changes by "
             f"{model_0['slope']:+.3g} per unit amplitude (t)", resolved=extrapolated),
         row("U_kappa / U_sim (slopes, zero amplitude)", PAPER_RATIO_KAPPA, kappa_0["at_zero"],
-            f"{(kappa_0['at_zero'] / PAPER_RATIO_KAPPA - 1) * 100:+.0f} % against the paper; "
-            f"at amplitude {lo:g} t: {best['ratio_kappa_over_sim']:.3g}", resolved=extrapolated),
+            why or f"{(kappa_0['at_zero'] / PAPER_RATIO_KAPPA - 1) * 100:+.0f} % against the "
+            f"paper; at amplitude {lo:g} t: {best['ratio_kappa_over_sim']:.3g}",
+            resolved=extrapolated),
         row("U_model / U_kappa (zero amplitude)", round(paper_quotient, 3), quotient,
             f"{quotient / paper_quotient - 1:+.1%} against the paper's quotient; it does not "
             "involve U_sim"),
         row("U_sim at Δ = 0.267, zero amplitude (J)", "not given", sim_0["at_zero"],
-            "linear extrapolation of the final outer energies", resolved=extrapolated),
+            why or "linear extrapolation of the final outer energies", resolved=extrapolated),
         row("linear in Δ", "yes (Elastica-like)",
             f"slope/intercept of U_sim: {best['fits']['U_sim']['slope']:.3g} J, "
-            f"{best['fits']['U_sim']['intercept']:.3g} J", f"fit over Δ ≥ {FIT_FROM}",
-            resolved=energy),
+            f"{best['fits']['U_sim']['intercept']:.3g} J",
+            f"fit over Δ ≥ {FIT_FROM}" if energy else coarse_note(size), resolved=energy),
     ]
     data = {"w": W, "t": T, "m": M, "fit_from": FIT_FROM,
             "ratio_model_over_sim": model_0["at_zero"],

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..scenes import Scene
 from . import fig5
-from .common import Size, pyplot, row, run_cases, write_outputs
+from .common import Size, coarse_note, pyplot, row, run_cases, write_outputs
 
 PAPER_MIDDLE_RATIO = 0.6
 
@@ -61,8 +61,9 @@ def make(out: Path, size: Size) -> dict:
     outer_sum = float(ring[outer].sum())
     comparison = [
         row("sim / cone at the first outer ring (r − 1 = w/4)", PAPER_MIDDLE_RATIO,
-            float(ratios[0]), "paper: 'ring energy 40 percent smaller than the cone model'",
-            resolved=size.resolves_energy),
+            float(ratios[0]), "paper: 'ring energy 40 percent smaller than the cone model'"
+            if size.resolves_energy else f"{coarse_note(size)}; the inner boundary layer is "
+            "not resolved", resolved=size.resolves_energy),
         row("sim / cone at the outermost ring", "≈ 1 (matched there)", float(ratios[1]),
             "K is measured on the rim itself; the last ring is half an element inside it"),
         row("hashed area = U_sim (J)", "Fig. 5's right-most lower point", outer_sum,
