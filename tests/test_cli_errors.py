@@ -107,3 +107,16 @@ def test_model_only_figure_reports_no_runs(tmp_path, capsys):
     assert "runs:" not in out and "catalog.csv" not in out
     assert not (tmp_path / "catalog.csv").exists()
     assert f"{tmp_path}/fig2b.png, .json, .md written" in out
+
+
+def test_bench_with_a_failed_case_exits_non_zero(tmp_path, monkeypatch, capsys):
+    """A case that raised (its record holds ``error``) makes ``annulus bench`` exit 1."""
+    report = {"wall_s": 1.0, "cylinder": [{"order": 3, "nx": 4, "ny": 2, "t": 1e-3}],
+              "representative_sector": {"cases": [{"elements_per_wavelength": 8,
+                                                   "error": "MemoryError: x"}]}}
+    monkeypatch.setattr(bench_package, "run_bench", lambda out, quick: report)
+    assert main(["bench", "--out", str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert "representative sector, 8 per wavelength: MemoryError: x" in err
+    report["representative_sector"]["cases"][0].pop("error")
+    assert main(["bench", "--out", str(tmp_path)]) == 0

@@ -51,6 +51,19 @@ def run_bench(out: Path, quick: bool) -> dict:
     return report
 
 
+def failed_cases(report: dict) -> list[str]:
+    """``"<part>: <error>"`` of every case of a :func:`run_bench` report that raised."""
+    parts = [(f"cylinder P{c.get('order')} {c.get('nx')}x{c.get('ny')} t={c.get('t')}", c)
+             for c in report.get("cylinder", [])]
+    parts += [(f"representative sector, {c.get('elements_per_wavelength')} per wavelength", c)
+              for c in report.get("representative_sector", {}).get("cases", [])]
+    parts += [(f"speed {key}", c) for key, c in (report.get("speed") or {}).items()]
+    parts += [(key.replace("_", " "), report[key])
+              for key in ("representative_full", "thin_wide_sector") if report.get(key)]
+    return [f"{label}: {case['error']}" for label, case in parts
+            if isinstance(case, dict) and "error" in case]
+
+
 def markdown(report: dict) -> str:
     """The report as Markdown tables."""
     m = report["machine"]

@@ -18,7 +18,7 @@ def _failures(label: str, failed: list[str]) -> int:
 
 def bench(args: argparse.Namespace) -> int:
     """Run the chosen study into ``--out``; exit 1 if a case failed or a check did not pass."""
-    from ..bench import failed_runs, run_bench, run_elements, run_stress
+    from ..bench import failed_cases, failed_runs, run_bench, run_elements, run_stress
     from ..io import check_folder
 
     out = Path(args.out)
@@ -41,7 +41,7 @@ def bench(args: argparse.Namespace) -> int:
             for r in failed])
     report = run_bench(out, quick=args.quick)
     print(f"{out}/report.md written ({report['wall_s']:.0f} s)")
-    return 0
+    return _failures("case", failed_cases(report))
 
 
 def add(commands) -> None:
