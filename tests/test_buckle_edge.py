@@ -23,7 +23,8 @@ def test_minimum_on_the_lower_end_is_said(capsys):
     record = json.loads(capsys.readouterr().out)
     deltas = [mode["delta_c"] for mode in record["modes"]]
     assert deltas == sorted(deltas)
-    assert record["critical"] == {"m": 10, "delta_c": deltas[0], "edge": "lower"}
+    assert record["critical"] == {"m": 10, "delta_c": deltas[0]}
+    assert record["scan"] == {"from": 10, "to": 12, "minimum_at_end": "lower"}
     assert main(["buckle", "--modes", "10..12", *SHEET]) == 0
     text = capsys.readouterr().out
     assert "m = 10 is the lower end of the scanned range 10..12" in text

@@ -50,7 +50,9 @@ def buckle(args: argparse.Namespace) -> int:
     record = {
         "modes": [{"m": b.m, "delta_c": b.delta_c, "overtones": b.higher.tolist()}
                   for b in modes],
-        "critical": {"m": critical.m, "delta_c": critical.delta_c, "edge": edge},
+        "critical": {"m": critical.m, "delta_c": critical.delta_c},
+        # Where the minimum lies in the scanned range: an end ("lower", "upper") or inside (None).
+        "scan": {"from": args.modes[0], "to": args.modes[-1], "minimum_at_end": edge},
         "tilt": {"m": 1, "delta_c": tilt.delta_c, "bending": tilt.bending,
                  "geometric": tilt.geometric, "geometric_closed_form": tilt.closed_form},
         "inputs": {"w": scene.w, "t": scene.t, "E": scene.E, "nu": scene.nu,
