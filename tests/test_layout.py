@@ -1,10 +1,16 @@
-"""The package layout's import rules (DEVELOPERS.md, issue 13 section 5), checked by parsing.
+"""The package layout's import rules, checked by parsing the sources.
+
+Data flows one way, scene -> engine -> solve -> observe -> face (the command line, io,
+simulation, plots), so:
 
 - ``model`` imports neither scikit-fem nor ``annulus``;
-- ``validation`` is imported only by the command-line layer (``annulus.cli``, ``annulus.bench``
-  and ``annulus.figures``), and never imports it;
+- ``validation`` is imported only by the command-line layer (``annulus.cli``, ``annulus.bench``,
+  ``annulus.figures`` and ``annulus.sweep``), and never imports it;
 - the engine imports nothing from the solvers, scenes, observables or command line; the
-  solvers nothing from scenes, observables or the command line.
+  solvers nothing from scenes, observables or the command line; the scenes nothing from the
+  observables or the command line;
+- no ``annulus`` module imports itself through others: the import graph, function-local
+  imports included, has no cycle.
 """
 
 import ast
@@ -35,6 +41,70 @@ def _imports(path: Path) -> set[str]:
             module = ".".join([*base, node.module] if node.module else base)
             found.add(module)
             found.update(f"{module}.{alias.name}" for alias in node.names)
+    return found
+
+
+def _edges(source: str, package: str, modules: set[str]) -> set[str]:
+    """The ``modules`` that ``source`` (a module of ``package``) imports, at any depth.
+
+    ``from x import name`` is an edge to ``x.name`` when that is a module, else to ``x``;
+    importing a submodule runs its package's ``__init__`` too, but that is no edge here
+    (every package would otherwise be a cycle with its submodules).
+    """
+    edges = set()
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            edges.update(alias.name for alias in node.names if alias.name in modules)
+        elif isinstance(node, ast.ImportFrom):
+            base = package.split(".")
+            base = base[: len(base) - node.level + 1] if node.level else []
+            module = ".".join([*base, node.module] if node.module else base)
+            for alias in node.names:
+                full = f"{module}.{alias.name}"
+                if full in modules:
+                    edges.add(full)
+                elif module in modules:
+                    edges.add(module)
+    return edges
+
+
+def _graph(package: str = "annulus") -> dict[str, set[str]]:
+    """Which modules of ``package`` each of its modules imports (:func:`_edges`)."""
+    modules = {_module_name(p) for p in _modules(package)}
+    graph = {}
+    for path in _modules(package):
+        name = _module_name(path)
+        within = name if path.name == "__init__.py" else name.rpartition(".")[0]
+        graph[name] = _edges(path.read_text(), within, modules)
+    return graph
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of ``graph`` that hold a cycle (Tarjan)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    found = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while not component or component[-1] != v:
+                component.append(stack.pop())
+            if len(component) > 1 or v in graph.get(v, ()):
+                found.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
     return found
 
 
@@ -71,3 +141,21 @@ def test_relative_imports_are_resolved():
     fake = ROOT / "annulus" / "engine" / "fvk.py"
     assert "annulus.engine.forms" in _imports(fake)
     assert "annulus.engine.linalg.factorize" in _imports(fake)
+
+
+def test_no_import_cycle():
+    """The annulus modules' import graph (function-local imports included) is acyclic."""
+    assert _cycles(_graph()) == []
+
+
+def test_a_cycle_is_found():
+    """The cycle finder reports a cycle however deep, and an acyclic graph has none."""
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": set(), "d": {"a", "c"}}) == []
+
+
+def test_function_local_imports_are_edges():
+    """An import inside a function is an edge like one at the top of the module."""
+    source = "from . import io\n\ndef f():\n    from .scenes.rims import tie_direction\n"
+    modules = {"annulus.io", "annulus.scenes.rims", "annulus.scenes", "annulus"}
+    assert _edges(source, "annulus", modules) == {"annulus.io", "annulus.scenes.rims"}

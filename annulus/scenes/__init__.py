@@ -3,6 +3,7 @@
 - :mod:`~annulus.scenes.scene` -- the :class:`Scene` inputs and the TOML reader,
 - :mod:`~annulus.scenes.imperfections` -- stress-free reference deflections,
 - :mod:`~annulus.scenes.symmetry` -- cyclic sectors (ties across the cuts),
+- :mod:`~annulus.scenes.rims` -- rim conditions: drawn onto a cylinder, sliding on it, tied,
 - :mod:`~annulus.scenes.sheet` -- the discretized annulus every scene shares,
 - :mod:`~annulus.scenes.inner_lame` -- the inner-Lamé rim conditions and :class:`InnerLame`,
 - :mod:`~annulus.scenes.lame` -- the classical Lamé problem (rim tensions),

@@ -43,7 +43,7 @@ from ..engine.linalg import factorize
 from ..engine.material import Material
 from ..engine.mesh import annulus, graded
 from ..engine.space import FvKSpace
-from .inner_lame import draw_onto_cylinder
+from .rims import draw_onto_cylinder
 from .symmetry import cyclic_ties
 
 

@@ -18,8 +18,8 @@ import numpy as np
 
 from ..engine.constraints import AffineConstraint, Constraints
 from .exact_sheet import VALUE, ExactInnerLame, substitute
-from .inner_lame import tie_direction
 from .lame import Lame, gauge_points
+from .rims import tie_direction
 from .scene import Scene
 
 

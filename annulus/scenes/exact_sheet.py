@@ -39,8 +39,10 @@ from scipy.interpolate import CubicSpline
 from ..engine.constraints import AffineConstraint, Constraints
 from ..engine.exact import ExactProblem, ExactSpace
 from ..engine.mesh import annulus, graded
-from .imperfections import random_series
-from .inner_lame import InnerLame, tie_direction
+from .buckling import vertex_values
+from .imperfections import eigenmode, random_series
+from .inner_lame import InnerLame
+from .rims import tie_direction
 from .scene import Scene
 from .symmetry import Tie
 
@@ -128,9 +130,6 @@ def eigen_profile(scene: Scene):
     profile : callable
         ``profile(r) -> (F, F_r, F_rr)``.
     """
-    from .buckling import vertex_values
-    from .imperfections import eigenmode
-
     mode = eigenmode(scene)
     radii = 1.0 + scene.w * graded(scene.n_r, scene.grading, "low")  # the mesh's rings
     values = vertex_values(mode)[:, 0]  # column theta = 0 of the full annulus
@@ -165,7 +164,7 @@ def draw_rim_onto_cylinder(constraints: Constraints, space: ExactSpace, nodes: n
 
     Values ``u_x, u_y = -delta (cos theta, sin theta)`` are fixed and the derivative along
     the rim ``e_theta . grad u = delta (sin theta, -cos theta)`` imposed by one tie per
-    component (:func:`annulus.scenes.inner_lame.tie_direction`, on the stored DOFs, which
+    component (:func:`annulus.scenes.rims.tie_direction`, on the stored DOFs, which
     hold ``h`` times the gradient, :attr:`ExactSpace.scale`).
 
     Returns
@@ -198,7 +197,7 @@ def slide_rim_on_cylinder(constraints: Constraints, space: ExactSpace, nodes: np
                           delta: float) -> dict[int, tuple[np.ndarray, np.ndarray, float]]:
     """``rim = "slip"``: ``u . e_r = -delta`` along the rim, in the rim vertices' DOFs.
 
-    FvK's :func:`annulus.scenes.inner_lame.slide_on_cylinder` in Argyris DOFs: at every rim
+    FvK's :func:`annulus.scenes.rims.slide_on_cylinder` in Argyris DOFs: at every rim
     vertex the value tie ``u . e_r = -delta`` (:func:`tie_direction`), and its derivative
     along the rim, ``e_r . (grad u) e_theta + u . e_theta = 0`` (``d e_r / d theta =
     e_theta`` on the unit circle), as one tie of the gradient DOF of largest coefficient on

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .buckling import buckling_mode, field, strip
 from .scene import MIN_ELEMENTS_PER_WAVELENGTH, Scene
 
 
@@ -25,8 +26,6 @@ def imperfection_field(scene: Scene, p: np.ndarray) -> np.ndarray:
     if scene.imperfection == "none" or amplitude == 0.0:
         return 0.0 * r + noise
     if scene.imperfection.startswith("eigen"):
-        from .buckling import field
-
         return amplitude * field(eigenmode(scene), p) + noise
     mode = scene.imposed_mode
     if mode is not None:
@@ -68,9 +67,6 @@ def eigenmode(scene: Scene):
     -------
     annulus.scenes.buckling.BucklingMode
     """
-    # Imported here: buckling builds on inner_lame, which imports this module.
-    from .buckling import buckling_mode, strip
-
     bloch = strip(scene.w, scene.material, scene.n_r, scene.n_theta, scene.grading,
                   scene.membrane_order)
     mode = scene.imposed_mode

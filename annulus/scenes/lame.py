@@ -26,7 +26,7 @@ from skfem.helpers import dot
 from ..engine.constraints import AffineConstraint, Constraints
 from ..solve.continuation import PathOptions, PathState, Step, follow
 from ..solve.minimizer import NewtonOptions, minimize
-from .inner_lame import tie_direction
+from .rims import tie_direction
 from .sheet import AnnularSheet
 
 
