@@ -1,6 +1,7 @@
-"""Run an inner-Lamé scene end to end: path following, measurements, results, plots.
+"""Run a scene end to end: path following or dynamics, measurements, results, plots.
 
-:func:`run_scene` is what ``annulus run`` calls.  After every accepted step it
+:func:`run_scene` is what ``annulus run`` calls; :func:`run_dynamic` runs the dynamic
+protocol.  Both keep their record in a :class:`RunRecord`: after every accepted step it
 measures the state and rewrites the checkpoint ``state.npz`` and ``result.json``
 (status ``running``) atomically, so an interrupted or failed run keeps everything
 computed so far, says that it is not complete, and can be resumed.
@@ -100,19 +101,76 @@ def save_fields(setup: InnerLame, x: np.ndarray, folder: Path, name: str) -> Non
                  triangles=setup.mesh.t)
 
 
-def _save_checkpoint(folder: Path, record: dict, path: PathState, text: io.RecordText) -> None:
-    """Write the path state together with the record, then the record alone.
+class RunRecord:
+    """A run's ``result.json`` record in its folder: created or resumed, grown one step at a
+    time, checkpointed with the state that continues it, and written.
 
-    ``state.npz`` is the authoritative checkpoint: it holds the record of every
-    accepted step with the state needed to continue, in one atomic file.  If the
-    process dies between the two writes, ``result.json`` lags one step behind but is
-    itself complete and marked ``running``.
+    After every accepted step the record is checkpointed: ``state.npz`` (the authoritative
+    checkpoint, one atomic file) holds the record of every accepted step with the state
+    needed to continue, then ``result.json`` the record alone.  If the process dies between
+    the two writes, ``result.json`` lags one step behind but is itself complete and marked
+    ``running``.
+
+    Parameters
+    ----------
+    scene : Scene
+        The inputs (``params`` of a new record).
+    folder : Path
+        The run folder.
+    resumed : dict, optional
+        The record of an interrupted run (:func:`load_checkpoint`), continued in place.
+    extra : dict, optional
+        Keys of a new record after ``snaps`` (the dynamic protocol's ``handoff``).
     """
+
+    def __init__(self, scene: Scene, folder: Path, resumed: dict | None = None,
+                 extra: dict | None = None) -> None:
+        self.tic = time.perf_counter()
+        self.folder = folder
+        if resumed is None:
+            self.data = {"schema": io.SCHEMA, "status": "running", "reason": "",
+                         "params": scene.to_dict(), "steps": [], "snaps": [], **(extra or {}),
+                         "warnings": [], "timing": {"wall_s": 0.0}}
+        else:
+            self.data = resumed
+            self.data["status"], self.data["reason"] = "running", ""
+        self.previous_wall = self.data["timing"]["wall_s"]
+        self.text = io.RecordText()
+
+    @property
+    def steps(self) -> list[dict]:
+        """The records of the accepted steps, first to last."""
+        return self.data["steps"]
+
+    def append(self, step: dict) -> None:
+        """Add an accepted step's record and bring the timing up to date."""
+        self.data["steps"].append(step)
+        self.stamp()
+
+    def stamp(self) -> None:
+        """Set ``timing``: the wall time of this run's processes so far."""
+        self.data["timing"]["wall_s"] = self.previous_wall + time.perf_counter() - self.tic
+
+    def end(self, status: str, reason: str = "") -> None:
+        """Mark the run ``complete``, ``failed`` or ``interrupted``, with its reason."""
+        self.data["status"], self.data["reason"] = status, reason
+
+    def checkpoint(self, **arrays: np.ndarray) -> None:
+        """Write ``state.npz`` (the record with ``arrays``), then ``result.json``."""
+        encoded = self.text(self.data)
+        io.write_npz(self.folder / "state.npz", record=np.array(encoded), **arrays)
+        io.write_json(self.folder / "result.json", encoded)
+
+    def write(self) -> None:
+        """Write ``result.json`` alone."""
+        io.write_json(self.folder / "result.json", self.text(self.data))
+
+
+def _path_arrays(path: PathState) -> dict[str, np.ndarray]:
+    """The arrays of a path checkpoint: states, loads, increment and the factor state."""
     extra = {} if path.factor_state is None else {"factor_state": path.factor_state}
-    encoded = text(record)
-    io.write_npz(folder / "state.npz", states=np.array(path.states), loads=np.array(path.loads),
-                 increment=np.array(path.increment), record=np.array(encoded), **extra)
-    io.write_json(folder / "result.json", encoded)
+    return {"states": np.array(path.states), "loads": np.array(path.loads),
+            "increment": np.array(path.increment), **extra}
 
 
 #: Peak resident memory per unknown at the reference size, measured on runs of this
@@ -244,24 +302,15 @@ def run_scene(
     """
     if scene.protocol == "dynamic":
         return run_dynamic(scene, folder, overwrite, progress, resume)
-    tic = time.perf_counter()
     folder = io.check_folder(folder, overwrite or resume is not None)
+    record = RunRecord(scene, folder, None if resume is None else resume[0])
     setup = discretize(scene)
     warning = memory_warning(setup.space.size, scene.kinematics, available_memory())
     early = [warning] if warning else []
     if warning and notify is not None:
         notify(warning)
     measure_state = measure_lame if scene.problem == "lame" else measure
-    if resume is None:
-        record = {"schema": io.SCHEMA, "status": "running", "reason": "",
-                  "params": scene.to_dict(), "steps": [], "snaps": [], "warnings": [],
-                  "timing": {"wall_s": 0.0}}
-        start = None
-    else:
-        record, start = resume
-        record["status"], record["reason"] = "running", ""
-    previous_wall = record["timing"]["wall_s"]
-    text = io.RecordText()
+    start = None if resume is None else resume[1]
     last = {"x": None if start is None else start.states[-1]}
 
     def open_folder() -> None:
@@ -271,60 +320,55 @@ def run_scene(
 
     def on_step(step: Step) -> None:
         measured = measure_state(setup, step.x, step.load)
-        record["steps"].append(_step_record(step, measured, setup.copies))
+        record.append(_step_record(step, measured, setup.copies))
         last.update(x=step.x, path=step.path)
-        record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
         open_folder()
-        _save_checkpoint(folder, record, step.path, text)
+        record.checkpoint(**_path_arrays(step.path))
         if progress is not None:
             progress(step, measured)
 
     try:
         setup.follow(on_step, start)
-        record["status"] = "complete"
+        record.end("complete")
     except PathFailure as failure:
-        record["status"], record["reason"] = "failed", str(failure)
+        record.end("failed", str(failure))
         open_folder()
     except MemoryError:
         # The factorization's fill is the usual culprit; the accepted steps stay resumable.
-        record["status"] = "failed"
-        record["reason"] = (f"out of memory after {len(record['steps'])} accepted steps; "
-                            f"a coarser mesh or a sector needs less; continue with: "
-                            f"annulus run --resume {folder}")
+        record.end("failed", f"out of memory after {len(record.steps)} accepted steps; "
+                   f"a coarser mesh or a sector needs less; continue with: "
+                   f"annulus run --resume {folder}")
         open_folder()
     except KeyboardInterrupt:
         if last["x"] is None:
             raise  # nothing accepted, nothing written
-        record["status"] = "interrupted"
-        record["reason"] = f"interrupted; continue with: annulus run --resume {folder}"
+        record.end("interrupted", f"interrupted; continue with: annulus run --resume {folder}")
         if "path" in last:  # the checkpoint may lag the record if the stop came mid-write
             open_folder()
-            _save_checkpoint(folder, record, last["path"], text)
-        record["timing"]["wall_s"] = previous_wall
-        _finish(setup, record, folder, last["x"], tic, text, early)
+            record.checkpoint(**_path_arrays(last["path"]))
+        _finish(setup, record, last["x"], early)
         raise
-    record["timing"]["wall_s"] = previous_wall
-    return _finish(setup, record, folder, last["x"], tic, text, early)
+    return _finish(setup, record, last["x"], early)
 
 
-def _finish(setup: InnerLame, record: dict, folder: Path, x: np.ndarray | None,
-            tic: float, text: io.RecordText, early: list[str]) -> dict:
+def _finish(setup: InnerLame, record: RunRecord, x: np.ndarray | None,
+            early: list[str]) -> dict:
     """Snaps, validity warnings, ``result.json``, then the fields and plots of state ``x``.
 
     ``result.json`` is written before the plots, so a second interruption while plotting
     loses no record; it is rewritten with the final wall time afterwards.
     """
-    record["snaps"] = _snaps(record["steps"])
-    record["warnings"] = early + validity.warnings(setup.scene, record["steps"])
-    wall = record["timing"]["wall_s"]
-    record["timing"]["wall_s"] = wall + time.perf_counter() - tic
-    io.write_json(folder / "result.json", text(record))
+    data, folder = record.data, record.folder
+    data["snaps"] = _snaps(data["steps"])
+    data["warnings"] = early + validity.warnings(setup.scene, data["steps"])
+    record.stamp()
+    record.write()
     if x is not None:
         save_fields(setup, x, folder, "final")
-        _figures(setup, x, record, folder)
-        record["timing"]["wall_s"] = wall + time.perf_counter() - tic
-        io.write_json(folder / "result.json", text(record))
-    return record
+        _figures(setup, x, data, folder)
+        record.stamp()
+        record.write()
+    return data
 
 
 def full_annulus(setup: InnerLame, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -422,8 +466,9 @@ def run_dynamic(
     and the returned record are those of :func:`run_scene`; checkpoints are written after
     every step and ``resume`` continues either stage exactly.
     """
-    tic = time.perf_counter()
     folder = io.prepare_folder(folder, overwrite or resume is not None)
+    record = RunRecord(scene, folder, None if resume is None else resume[0],
+                       extra={"handoff": None})
     (folder / "frames").mkdir(exist_ok=True)
     setup = discretize(scene)  # FvK or exact; mass_matrix takes either space
     mass = mass_matrix(setup.space, scene.material, scene.density, scene.inplane_inertia)
@@ -440,18 +485,13 @@ def run_dynamic(
     t_stop = scene.ramp_time * (
         smooth_step_inverse(end / scene.delta_max) if end < scene.delta_max else 1.0)
     if resume is None:
-        record = {"schema": io.SCHEMA, "status": "running", "reason": "",
-                  "params": scene.to_dict(), "steps": [], "snaps": [], "handoff": None,
-                  "warnings": [], "timing": {"wall_s": 0.0}}
         start = initial_state(setup.problem, setup.reference_state(), options)
     else:
-        record, start = resume
-        record["status"], record["reason"] = "running", ""
-    previous_wall = record["timing"]["wall_s"]
-    text = io.RecordText()
+        start = resume[1]
+    data = record.data
 
     def on_dynamic(step: DynamicStep) -> None:
-        index = len(record["steps"])
+        index = len(record.steps)
         last = step.time >= t_stop * (1 - 1e-12)
         full = index % scene.output_every == 0 or last
         measured = _dynamic_record(setup, step, full)
@@ -459,21 +499,17 @@ def run_dynamic(
             measured["frame"] = f"frames/frame_{index:05d}.vtu"
             save_fields(setup, step.x, folder, measured["frame"][:-4])
             (folder / f"{measured['frame'][:-4]}.npz").unlink()
-        record["steps"].append(measured)
-        record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
-        encoded = text(record)
-        io.write_npz(folder / "state.npz", record=np.array(encoded), **step.state.arrays())
-        io.write_json(folder / "result.json", encoded)
+        record.append(measured)
+        record.checkpoint(**step.state.arrays())
         if full:
-            _write_series(folder, record["steps"])
+            _write_series(folder, record.steps)
         if progress is not None:
             progress(Step(step.load, step.x, step.solve), measured)
 
     def on_static(step: Step) -> None:
         measured = {**measure(setup, step.x, step.load), "stage": "static"}
-        record["steps"].append(_step_record(step, measured, setup.copies))
-        record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
-        _save_checkpoint(folder, record, step.path, text)
+        record.append(_step_record(step, measured, setup.copies))
+        record.checkpoint(**_path_arrays(step.path))
         if progress is not None:
             progress(step, measured)
 
@@ -485,39 +521,38 @@ def run_dynamic(
                               lambda t: scene.delta_max * smooth_step(t / scene.ramp_time),
                               t_stop, start, options, newton, on_dynamic).x
             if hybrid:
-                path = _hand_off(setup, final, scene.dynamic_until, newton, record)
+                path = _hand_off(setup, final, scene.dynamic_until, newton, data)
         if path is not None:
             final = path.states[-1]
             steps = setup.follow(on_static, path)
             final = steps[-1].x if steps else final
-        record["status"] = "complete"
+        record.end("complete")
     except DynamicsFailure as failure:
-        record["status"], record["reason"] = "failed", str(failure)
-        final = failure.state.x if record["steps"] else None
+        record.end("failed", str(failure))
+        final = failure.state.x if record.steps else None
     except PathFailure as failure:
-        record["status"], record["reason"] = "failed", str(failure)
+        record.end("failed", str(failure))
         final = failure.steps[-1].x if failure.steps else final
     except KeyboardInterrupt:
-        record["status"] = "interrupted"
-        record["reason"] = f"interrupted; continue with: annulus run --resume {folder}"
-        record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
-        io.write_json(folder / "result.json", text(record))
+        record.end("interrupted", f"interrupted; continue with: annulus run --resume {folder}")
+        record.stamp()
+        record.write()
         raise
-    record["dynamics"] = validity.kinetic_summary(record["steps"], scene.t)
-    record["warnings"] = validity.warnings(scene, record["steps"])
-    record["snaps"] = _snaps([s for s in record["steps"] if s.get("stage") == "static"])
+    data["dynamics"] = validity.kinetic_summary(data["steps"], scene.t)
+    data["warnings"] = validity.warnings(scene, data["steps"])
+    data["snaps"] = _snaps([s for s in data["steps"] if s.get("stage") == "static"])
     if final is not None:
         save_fields(setup, final, folder, "final")
-        full_steps = [s for s in record["steps"] if "alpha_in" in s]
+        full_steps = [s for s in data["steps"] if "alpha_in" in s]
         if full_steps:
-            _figures(setup, final, {**record, "steps": full_steps}, folder)
-        dynamic = [s for s in record["steps"] if s.get("stage") == "dynamic"]
+            _figures(setup, final, {**data, "steps": full_steps}, folder)
+        dynamic = [s for s in data["steps"] if s.get("stage") == "dynamic"]
         if dynamic:
             plots.wavenumber_history(dynamic, folder / "wavenumber.png")
             plots.dynamic_energies(dynamic, folder / "energies_time.png")
-    record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
-    io.write_json(folder / "result.json", text(record))
-    return record
+    record.stamp()
+    record.write()
+    return data
 
 
 def _hand_off(setup: InnerLame, x: np.ndarray, delta: float, newton: NewtonOptions,
