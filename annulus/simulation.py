@@ -10,6 +10,7 @@ computed so far, says that it is not complete, and can be resumed.
 from __future__ import annotations
 
 import json
+import resource
 import time
 from collections.abc import Callable
 from dataclasses import replace
@@ -117,13 +118,23 @@ class RunRecord:
         The inputs (``params`` of a new record).
     folder : Path
         The run folder.
+    unknowns : int
+        The free unknowns of the solved system (the columns of the constraint map).
     resumed : dict, optional
         The record of an interrupted run (:func:`load_checkpoint`), continued in place.
     extra : dict, optional
         Keys of a new record after ``snaps`` (the dynamic protocol's ``handoff``).
+
+    Notes
+    -----
+    ``timing`` holds ``wall_s`` (of every process of the run), ``unknowns``,
+    ``factorizations`` and ``newton_iterations`` (totals over the steps' records, the
+    rejected time steps' ``rejected_factorizations`` and ``rejected_iterations`` and the
+    hand-off's counts included) and ``peak_rss_mb`` (the largest resident memory of any
+    process of the run, ``ru_maxrss``).
     """
 
-    def __init__(self, scene: Scene, folder: Path, resumed: dict | None = None,
+    def __init__(self, scene: Scene, folder: Path, unknowns: int, resumed: dict | None = None,
                  extra: dict | None = None) -> None:
         self.tic = time.perf_counter()
         self.folder = folder
@@ -134,8 +145,20 @@ class RunRecord:
         else:
             self.data = resumed
             self.data["status"], self.data["reason"] = "running", ""
-        self.previous_wall = self.data["timing"]["wall_s"]
+        timing = self.data["timing"]
+        self.previous_wall = timing["wall_s"]
+        self.previous_rss = timing.get("peak_rss_mb", 0.0)
+        self.unknowns = int(unknowns)
+        self.work = {"factorizations": 0, "newton_iterations": 0}
+        for step in [*self.data["steps"], self.data.get("handoff") or {}]:
+            self._count(step)
         self.text = io.RecordText()
+
+    def _count(self, step: dict) -> None:
+        self.work["factorizations"] += (step.get("factorizations", 0)
+                                        + step.get("rejected_factorizations", 0))
+        self.work["newton_iterations"] += (step.get("newton_iterations", 0)
+                                           + step.get("rejected_iterations", 0))
 
     @property
     def steps(self) -> list[dict]:
@@ -145,11 +168,23 @@ class RunRecord:
     def append(self, step: dict) -> None:
         """Add an accepted step's record and bring the timing up to date."""
         self.data["steps"].append(step)
+        self._count(step)
         self.stamp()
 
+    def add_handoff(self, handoff: dict) -> None:
+        """Record the dynamic protocol's hand-off (its solve counts into the totals)."""
+        self.data["handoff"] = handoff
+        self._count(handoff)
+
     def stamp(self) -> None:
-        """Set ``timing``: the wall time of this run's processes so far."""
-        self.data["timing"]["wall_s"] = self.previous_wall + time.perf_counter() - self.tic
+        """Set ``timing``: wall time, unknowns, solver work and peak memory so far."""
+        # ru_maxrss is in KiB on Linux (bytes on macOS, where this over-reports by 1024)
+        rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+        self.data["timing"] = {
+            "wall_s": self.previous_wall + time.perf_counter() - self.tic,
+            "unknowns": self.unknowns, **self.work,
+            "peak_rss_mb": max(self.previous_rss, rss),
+        }
 
     def end(self, status: str, reason: str = "") -> None:
         """Mark the run ``complete``, ``failed`` or ``interrupted``, with its reason."""
@@ -164,6 +199,11 @@ class RunRecord:
     def write(self) -> None:
         """Write ``result.json`` alone."""
         io.write_json(self.folder / "result.json", self.text(self.data))
+
+
+def free_unknowns(setup) -> int:
+    """The free unknowns of ``setup``'s solved system: the columns of its constraint map."""
+    return int(setup.constraint(setup.scene.first_step).T.shape[1])
 
 
 def _path_arrays(path: PathState) -> dict[str, np.ndarray]:
@@ -303,8 +343,9 @@ def run_scene(
     if scene.protocol == "dynamic":
         return run_dynamic(scene, folder, overwrite, progress, resume)
     folder = io.check_folder(folder, overwrite or resume is not None)
-    record = RunRecord(scene, folder, None if resume is None else resume[0])
     setup = discretize(scene)
+    record = RunRecord(scene, folder, free_unknowns(setup),
+                       None if resume is None else resume[0])
     warning = memory_warning(setup.space.size, scene.kinematics, available_memory())
     early = [warning] if warning else []
     if warning and notify is not None:
@@ -467,10 +508,10 @@ def run_dynamic(
     every step and ``resume`` continues either stage exactly.
     """
     folder = io.prepare_folder(folder, overwrite or resume is not None)
-    record = RunRecord(scene, folder, None if resume is None else resume[0],
-                       extra={"handoff": None})
     (folder / "frames").mkdir(exist_ok=True)
     setup = discretize(scene)  # FvK or exact; mass_matrix takes either space
+    record = RunRecord(scene, folder, free_unknowns(setup),
+                       None if resume is None else resume[0], extra={"handoff": None})
     mass = mass_matrix(setup.space, scene.material, scene.density, scene.inplane_inertia)
     potential = IncrementalPotential(setup.problem, mass, SCHEMES[scene.scheme], scene.damping)
     # The error floor: a step moving the sheet (RMS) by 1e-3 t is held to tolerance x that.
@@ -521,7 +562,7 @@ def run_dynamic(
                               lambda t: scene.delta_max * smooth_step(t / scene.ramp_time),
                               t_stop, start, options, newton, on_dynamic).x
             if hybrid:
-                path = _hand_off(setup, final, scene.dynamic_until, newton, data)
+                path = _hand_off(setup, final, scene.dynamic_until, newton, record)
         if path is not None:
             final = path.states[-1]
             steps = setup.follow(on_static, path)
@@ -556,7 +597,7 @@ def run_dynamic(
 
 
 def _hand_off(setup: InnerLame, x: np.ndarray, delta: float, newton: NewtonOptions,
-              record: dict) -> PathState:
+              record: RunRecord) -> PathState:
     """Minimize the dynamic state statically at ``delta``; record the hand-off; start the path.
 
     The moving state can be far from the static minimum, so the descent gets the iteration
@@ -564,10 +605,10 @@ def _hand_off(setup: InnerLame, x: np.ndarray, delta: float, newton: NewtonOptio
     """
     budget = replace(newton, max_iterations=PathOptions().snap_iterations)
     result = minimize(setup.problem, x, setup.constraint(delta), budget)
-    before = record["steps"][-1]
+    before = record.steps[-1]
     m_after = obs.sign_change_wavenumber(
         setup.full_ring(deformed_points(setup, result.x), setup.scene.n_r)[2])
-    record["handoff"] = {
+    record.add_handoff({
         "time": before["time"], "delta": delta, "m_dynamic": before["m"], "m_static": m_after,
         "m_fourier_dw_dynamic": before["m_fourier_dw"],
         "m_fourier_dw_static": _outer_dw_modes(setup, result.x)[0],
@@ -575,8 +616,8 @@ def _hand_off(setup: InnerLame, x: np.ndarray, delta: float, newton: NewtonOptio
         "kinetic_dynamic": float(before["energy_kinetic"]),
         "energy_static": result.energy, "converged": result.converged,
         "negative_eigenvalues": result.negative_eigenvalues, "newton_iterations":
-        result.iterations,
-    }
+        result.iterations, "factorizations": result.factorizations,
+    })
     if not result.converged:
         raise PathFailure(f"hand-off at Delta = {delta:.6g}: {result.reason}", [])
     return PathState([result.x], [delta], setup.scene.first_step)
