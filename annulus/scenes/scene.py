@@ -114,10 +114,15 @@ def resolve_mesh(keys: dict) -> dict:
     n = keys.get("elements_per_wavelength")
     if n is None:
         return keys
-    mode = imposed_mode(keys.get("imperfection", Scene.imperfection))
-    if mode is None or n < MIN_ELEMENTS_PER_WAVELENGTH:
-        raise ValueError("elements_per_wavelength needs a 'mode M' imperfection and a value >= "
-                         f"{MIN_ELEMENTS_PER_WAVELENGTH}, got {n}")
+    if isinstance(n, bool) or not isinstance(n, int) or n < MIN_ELEMENTS_PER_WAVELENGTH:
+        raise ValueError(f"elements_per_wavelength must be an integer >= "
+                         f"{MIN_ELEMENTS_PER_WAVELENGTH}, got {n!r}")
+    imperfection = keys.get("imperfection", Scene.imperfection)
+    mode = imposed_mode(imperfection)
+    if mode is None:
+        raise ValueError(f"elements_per_wavelength = {n} sets the mesh from the mode M of a "
+                         f"'mode M' or 'eigen M' imperfection; imperfection = "
+                         f"{imperfection!r} has none (give n_r and n_theta instead)")
     w = keys.get("w", Scene.w)
     return {**keys, "n_theta": n * mode, "n_r": max(2, round(n * w))}
 
@@ -133,8 +138,13 @@ def imposed_mode(imperfection: str) -> int | None:
     """
     kind, *rest = imperfection.split() or [""]
     if kind in ("mode", "eigen") and rest:
-        if len(rest) != 1 or not (rest[0].isascii() and rest[0].isdigit()) or int(rest[0]) < 2:
-            raise ValueError(f"imperfection '{kind} M' needs an integer M >= 2, got {rest}")
+        needs = f"imperfection '{kind} M' needs an integer M >= 2"
+        if len(rest) != 1:
+            raise ValueError(f"{imperfection}: M must be one whole number ({needs})")
+        if not (rest[0].isascii() and rest[0].isdigit()):
+            raise ValueError(f"{kind} {rest[0]}: M must be a whole number ({needs})")
+        if int(rest[0]) < 2:
+            raise ValueError(f"{kind} {rest[0]}: M must be at least 2 ({needs})")
         return int(rest[0])
     if kind not in ("random", "none", "eigen") or rest:
         raise ValueError("imperfection must be 'mode M', 'eigen M', 'eigen', 'random' or "
@@ -268,7 +278,8 @@ class Scene(metaclass=_ResolvedMesh):
     def _check_path(self) -> None:
         check_contraction(self.delta_max, "delta_max")
         if not 0 < self.first_step <= self.max_step:
-            raise ValueError("need 0 < first_step <= max_step")
+            raise ValueError(f"need 0 < first_step <= max_step, got first_step = "
+                             f"{self.first_step:g}, max_step = {self.max_step:g}")
 
     # -- mesh from the wavelength ------------------------------------------------------
     elements_per_wavelength: int | None = _key(
@@ -339,8 +350,8 @@ class Scene(metaclass=_ResolvedMesh):
             raise ValueError(f"sector (wavelengths simulated) must be >= 1, got {self.sector}")
         mode = self.imposed_mode
         if mode is None:
-            raise ValueError(f"sector = {self.sector} needs a 'mode M' or 'eigen M' "
-                             f"imperfection (the symmetry is 2 pi / M), got imperfection = "
+            raise ValueError(f"sector needs a 'mode M' or 'eigen M' imperfection (the symmetry "
+                             f"is 2 pi / M), got sector = {self.sector} with imperfection = "
                              f"{self.imperfection!r}")
         if self.kinematics == "fvk" and self.bending not in SECTOR_BENDING_ELEMENTS:
             raise ValueError(f"sector needs bending in {list(SECTOR_BENDING_ELEMENTS)} "
@@ -455,15 +466,15 @@ class Scene(metaclass=_ResolvedMesh):
                              f"{self.kinematics!r}")
         if self.kinematics == "fvk":
             return
-        refused = [
-            (self.bending != "argyris", f"bending = {self.bending!r} is an FvK deflection "
-             "element; exact mode puts every component in Argyris (bending = 'argyris')"),
-            (self.membrane_order != 3, "membrane_order belongs to FvK's membrane space; exact "
-             "mode has none (leave it out)"),
-        ]
-        for failed, reason in refused:
-            if failed:
-                raise ValueError(f"kinematics = 'exact' does not support {reason}")
+        if self.bending != "argyris":
+            raise ValueError(f"kinematics = 'exact' puts all three displacement components in "
+                             f"Argyris elements, so bending = {self.bending!r} (an FvK "
+                             "deflection element) does not apply: give bending = 'argyris' "
+                             "or leave bending out")
+        if self.membrane_order != 3:
+            raise ValueError(f"kinematics = 'exact' has no FvK membrane space, so "
+                             f"membrane_order = {self.membrane_order} does not apply: leave "
+                             "membrane_order out")
 
     def __post_init__(self) -> None:
         self._check_sheet()
@@ -655,14 +666,13 @@ def load_scene(
         raise ValueError("delta_max belongs to the inner-lame problem; the lame problem is "
                          "loaded by tension_in and tension_out")
     table.update(given)
-    known = {f.name for f in fields(Scene)}
-    unknown = sorted(set(table) - known)
-    if unknown:
-        raise ValueError(f"unknown scene keys {unknown}; known keys are {sorted(known)}")
+    check_known(table)
     typed = {key: _typed(key, value) for key, value in table.items()}
     mesh_given = sorted({"n_r", "n_theta"} & set(given))
+    # A sector of a scene without a mode is refused by Scene itself, with its reason.
     chosen = (given.get("sector") is not None and not mesh_given
-              and "elements_per_wavelength" not in given)
+              and "elements_per_wavelength" not in given
+              and imposed_mode(typed["imperfection"]) is not None)
     if chosen:
         typed["elements_per_wavelength"] = ONE_PERCENT_RESOLUTION
     if typed.get("kinematics") == "exact" and "bending" not in given:
