@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import tempfile
 from pathlib import Path
 
@@ -86,9 +87,33 @@ def _jsonable(value):
     return value
 
 
-#: The files a run writes into its folder; ``--overwrite`` removes exactly these.
+#: The files a run of any kind (static, dynamic, Lamé) writes at the top of its folder.
 RUN_FILES = ("result.json", "state.npz", "final.vtu", "final.npz", "shape.png", "top.png",
-             "energy.png", "slopes.png")
+             "energy.png", "slopes.png", "extent.png", "wavenumber.png", "energies_time.png",
+             "series.pvd")
+#: The folder of a dynamic run's ParaView frames, ``frame_NNNNN.vtu`` (``series.pvd``).
+FRAMES = "frames"
+_FRAME = re.compile(r"frame_\d{5}\.(vtu|npz)")
+#: A temporary file of an atomic write (:func:`_atomic_write`, :func:`write_vtu`) of ``name``.
+_TEMPORARY = re.compile(r"\.(?P<name>.+?)(\.[^.]*\.tmp|\.tmp\.vtu)")
+
+
+def is_run_file(folder: Path, path: Path) -> bool:
+    """Whether ``path`` is a file a run writes into ``folder`` (:func:`prepare_folder`'s rule).
+
+    These are the :data:`RUN_FILES` at the top of the folder, the frames
+    ``frames/frame_NNNNN.vtu`` (and ``.npz``) of a dynamic run, and the temporary files an
+    interrupted atomic write of any of them leaves (``.<name>.*.tmp``).
+    """
+    relative = Path(path).relative_to(folder)
+    if len(relative.parts) == 2 and relative.parts[0] == FRAMES:
+        name = relative.name
+        match = _TEMPORARY.fullmatch(name)
+        return bool(_FRAME.fullmatch(match["name"] if match else name))
+    if len(relative.parts) != 1:
+        return False
+    match = _TEMPORARY.fullmatch(relative.name)
+    return (match["name"] if match else relative.name) in RUN_FILES
 
 
 def check_folder(path: Path, overwrite: bool) -> Path:
@@ -124,14 +149,24 @@ def check_folder(path: Path, overwrite: bool) -> Path:
 
 
 def prepare_folder(path: Path, overwrite: bool) -> Path:
-    """:func:`check_folder`, then create the folder, removing a previous run's :data:`RUN_FILES`.
+    """:func:`check_folder`, then create the folder and clear what a previous run left.
 
-    Other files in the folder are left alone.
+    It removes exactly the files a run of any kind writes (:func:`is_run_file`:
+    the :data:`RUN_FILES`, the frames of a dynamic run and the temporary files of an
+    interrupted write), so no file of the old run sits beside the new ``result.json``;
+    the ``frames`` folder goes too once it is empty.  Every other file (a user's notes,
+    plots, subfolders) is left alone.  A resumed run does not come here: its folder
+    holds the checkpoint it continues.
     """
     path = check_folder(path, overwrite)
     path.mkdir(parents=True, exist_ok=True)
-    for name in RUN_FILES:
-        (path / name).unlink(missing_ok=True)
+    frames = path / FRAMES
+    candidates = [*path.iterdir(), *(frames.iterdir() if frames.is_dir() else [])]
+    for file in candidates:
+        if file.is_file() and not file.is_symlink() and is_run_file(path, file):
+            file.unlink()
+    if frames.is_dir() and not frames.is_symlink() and not any(frames.iterdir()):
+        frames.rmdir()
     return path
 
 

@@ -311,8 +311,8 @@ def run_scene(
 ) -> dict:
     """Run ``scene`` and write its results into ``folder``.
 
-    The folder is created (and, with ``overwrite``, cleared of a previous run's files,
-    :data:`annulus.io.RUN_FILES`) only when the first step is accepted or the run fails,
+    The folder is created (and cleared of a previous run's files, of any kind of run,
+    :func:`annulus.io.prepare_folder`) only when the first step is accepted or the run fails,
     so a run stopped before its first step leaves nothing behind and loses nothing.
 
     Parameters
@@ -507,8 +507,10 @@ def run_dynamic(
     and the returned record are those of :func:`run_scene`; checkpoints are written after
     every step and ``resume`` continues either stage exactly.
     """
-    folder = io.prepare_folder(folder, overwrite or resume is not None)
-    (folder / "frames").mkdir(exist_ok=True)
+    # A resumed run keeps its folder as it is: the checkpoint and the frames written so far.
+    folder = (io.prepare_folder(folder, overwrite) if resume is None
+              else io.check_folder(folder, True))
+    (folder / io.FRAMES).mkdir(exist_ok=True)
     setup = discretize(scene)  # FvK or exact; mass_matrix takes either space
     record = RunRecord(scene, folder, free_unknowns(setup),
                        None if resume is None else resume[0], extra={"handoff": None})

@@ -229,8 +229,9 @@ def test_overwrite_clears_the_previous_run_and_an_interrupted_run_keeps_its_fiel
         run_scene(scene, out, overwrite=True, progress=stop)
     record = json.loads((out / "result.json").read_text())
     assert record["status"] == "interrupted" and len(record["steps"]) == 1
-    for name in RUN_FILES:
-        assert (out / name).read_bytes() != b"old", name
+    for name in RUN_FILES:  # rewritten, or gone where this kind of run writes no such file
+        assert not (out / name).exists() or (out / name).read_bytes() != b"old", name
+    assert (out / "final.vtu").exists() and (out / "shape.png").exists()
     assert (out / "notes.txt").read_text() == "mine"
 
 

@@ -8,6 +8,7 @@ import json
 
 import pytest
 
+from annulus import io
 from annulus.scenes import discretize
 from annulus.scenes.scene import load_scene
 from annulus.simulation import RunRecord, free_unknowns, run_scene
@@ -48,6 +49,9 @@ def test_timing_counts_the_runs_work(tmp_path, keys):
     # the process has at least loaded numpy and scikit-fem: tens of MB, and below 64 GB
     assert 20.0 < timing["peak_rss_mb"] < 64e3
     assert timing["wall_s"] > 0.0
+    # --overwrite clears exactly what a run writes: every file this run wrote is one of them
+    written = [p for p in (tmp_path / "run").rglob("*") if p.is_file()]
+    assert written and all(io.is_run_file(tmp_path / "run", p) for p in written)
 
 
 def test_a_resumed_record_counts_its_steps_and_hand_off(tmp_path):
