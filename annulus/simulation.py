@@ -412,6 +412,32 @@ def _finish(setup: InnerLame, record: RunRecord, x: np.ndarray | None,
     return data
 
 
+def wrinkles(steps: list[dict]) -> str:
+    """What a Lamé run's last step shows of wrinkles, as its summary and plots state it.
+
+    ``m`` counts the sign changes of the inner rim's height, which a flat sheet inherits
+    from its imperfection; it is a wrinkle count only where a wrinkled zone exists
+    (``wrinkled_extent > 1``, :func:`annulus.observe.wrinkled_zone.wrinkled_extent`).
+    """
+    last = steps[-1]
+    if last["wrinkled_extent"] > 1.0:
+        return f"m = {last['m']}, wrinkled zone to r = {last['wrinkled_extent']:.4f}"
+    if all(step["wrinkled_extent"] <= 1.0 for step in steps):
+        return "no wrinkles formed (hoop tension up to the inner rim on every step)"
+    return "no wrinkled zone at the last step (hoop tension up to the inner rim)"
+
+
+def summary(record: dict, folder: Path) -> str:
+    """The line ``annulus run`` prints for a complete run in ``folder``."""
+    steps, last = record["steps"], record["steps"][-1]
+    tail = (f"energy = {last['energy_total']:.4e} J (full annulus), "
+            f"wall {record['timing']['wall_s']:.1f} s")
+    if record["params"]["problem"] == "lame":
+        return f"{folder}: {len(steps)} steps, tau = {last['tau']:.4g}, {wrinkles(steps)}, {tail}"
+    return (f"{folder}: {len(steps)} steps, Delta = {last['delta']:.4g}, m = {last['m']}, "
+            f"alpha_in = {last['alpha_in']:.4f}, alpha_out = {last['alpha_out']:.4f} rad, {tail}")
+
+
 def full_annulus(setup: InnerLame, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Points ``(3, n)`` and triangles of the whole annulus; a sector is rotated into place."""
     n = points.shape[1]
@@ -423,9 +449,12 @@ def _figures(setup: InnerLame, x: np.ndarray, record: dict, folder: Path) -> Non
     points, triangles = full_annulus(setup, deformed_points(setup, x))
     last = record["steps"][-1]
     scene = setup.scene
-    load = (f"$\\tau$ = {last['tau']:.3g}" if scene.problem == "lame"
-            else f"$\\Delta$ = {last['delta']:.3g}")
-    title = f"w = {scene.w:g}, t = {scene.t:g}, {load}, m = {last['m']}"
+    if scene.problem == "lame":
+        count = f"m = {last['m']}" if last["wrinkled_extent"] > 1.0 else "no wrinkles"
+        shown = f"$\\tau$ = {last['tau']:.3g}, {count}"
+    else:
+        shown = f"$\\Delta$ = {last['delta']:.3g}, m = {last['m']}"
+    title = f"w = {scene.w:g}, t = {scene.t:g}, {shown}"
     plots.shape_3d(points, triangles, folder / "shape.png", title)
     plots.top_view(points, triangles, folder / "top.png", title)
     if scene.problem == "lame":

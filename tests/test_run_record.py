@@ -11,7 +11,7 @@ import pytest
 from annulus import io
 from annulus.scenes import discretize
 from annulus.scenes.scene import load_scene
-from annulus.simulation import RunRecord, free_unknowns, run_scene
+from annulus.simulation import RunRecord, free_unknowns, run_scene, summary
 
 #: A one-wavelength sector of a half-width annulus, 3 x 8 elements: ten steps to 0.05.
 STATIC = {"w": 0.5, "imperfection": "mode 8", "sector": 1, "n_r": 3, "n_theta": 64,
@@ -68,3 +68,35 @@ def test_a_resumed_record_counts_its_steps_and_hand_off(tmp_path):
                                                                       3 + 5 + 1 + 9 + 2)
     assert timing["unknowns"] == 123 and timing["peak_rss_mb"] == 1e6
     assert timing["wall_s"] >= 10.0
+
+
+def test_a_lame_run_without_wrinkles_says_so(tmp_path):
+    """A coarse Lamé run whose wrinkled zone never leaves the inner rim reports no wrinkles.
+
+    Its ``m`` (20, the sign changes of the mode-20 imperfection the flat sheet keeps) is no
+    wrinkle count, so the summary line does not report it.
+    """
+    scene = load_scene(None, {"w": 0.5, "t": 1e-3, "problem": "lame", "tension_in": 1.3,
+                              "tension_out": 1.0, "imperfection": "mode 20", "amplitude": 0.1,
+                              "n_r": 3, "n_theta": 120, "sector": 1, "first_step": 0.1,
+                              "max_step": 0.25})
+    record = run_scene(scene, tmp_path / "lame")
+    assert record["status"] == "complete"
+    assert all(step["wrinkled_extent"] == 1.0 for step in record["steps"])
+    line = summary(record, tmp_path / "lame")
+    assert "no wrinkles formed" in line and "m = " not in line
+    assert line.startswith(f"{tmp_path / 'lame'}: {len(record['steps'])} steps, tau = 1.3, ")
+
+
+def test_the_summary_of_a_wrinkled_run_counts_its_wrinkles():
+    """Where a wrinkled zone exists the line gives m and its extent (and Delta runs, m, alphas)."""
+    lame = {"params": {"problem": "lame"}, "timing": {"wall_s": 2.0},
+            "steps": [{"tau": 1.85, "m": 20, "wrinkled_extent": 1.1234, "energy_total": 1.5}]}
+    assert summary(lame, "out") == ("out: 1 steps, tau = 1.85, m = 20, wrinkled zone to r = "
+                                    "1.1234, energy = 1.5000e+00 J (full annulus), wall 2.0 s")
+    inner = {"params": {"problem": "inner-lame"}, "timing": {"wall_s": 2.0},
+             "steps": [{"delta": 0.2, "m": 25, "alpha_in": 0.5, "alpha_out": 0.25,
+                        "energy_total": 1.5}]}
+    assert summary(inner, "out") == (
+        "out: 1 steps, Delta = 0.2, m = 25, alpha_in = 0.5000, alpha_out = 0.2500 rad, "
+        "energy = 1.5000e+00 J (full annulus), wall 2.0 s")
