@@ -44,8 +44,8 @@ def write_json(path: Path, record: dict | str) -> None:
 class RecordText:
     """The JSON text of a run record whose ``steps`` only grow, each step encoded once.
 
-    A run rewrites its record after every accepted step; encoding the whole history each
-    time made those writes quadratic in the number of steps (7 of the 42 s of the
+    A run rewrites its record after every accepted step; encoding every step each time
+    would make those writes quadratic in the number of steps (7 of the 42 s of the
     representative sector run, docs/performance.md).  The text has the record's other keys
     indented and one step per line, last; NaN is written as null.  A step must not change
     once it is in ``record["steps"]`` (a replaced step object is re-encoded).

@@ -110,7 +110,7 @@ def test_hoop_strain_of_a_uniform_dilation():
 
 def test_sector_energies_are_whole_annulus(tmp_path, capsys):
     """A sector without a mesh takes 24 elements per wavelength, says so, and reports every
-    energy for the full annulus: energy_total = bending + stretching (issue 13)."""
+    energy for the full annulus: energy_total = bending + stretching."""
     out = tmp_path / "sector"
     argv = ["run", "--w", "0.25", "--t", "5e-3", "--imperfection", "mode 6", "--sector", "1",
             "--amplitude", "2", "--delta-max", "0.002", "--quiet", "--out", str(out)]
