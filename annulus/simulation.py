@@ -1,6 +1,7 @@
-"""Run an inner-Lamé scene end to end: path following, measurements, results, plots.
+"""Run a scene end to end: path following or dynamics, measurements, results, plots.
 
-:func:`run_scene` is what ``annulus run`` calls.  After every accepted step it
+:func:`run_scene` is what ``annulus run`` calls; :func:`run_dynamic` runs the dynamic
+protocol.  Both keep their record in a :class:`RunRecord`: after every accepted step it
 measures the state and rewrites the checkpoint ``state.npz`` and ``result.json``
 (status ``running``) atomically, so an interrupted or failed run keeps everything
 computed so far, says that it is not complete, and can be resumed.
@@ -9,6 +10,7 @@ computed so far, says that it is not complete, and can be resumed.
 from __future__ import annotations
 
 import json
+import resource
 import time
 from collections.abc import Callable
 from dataclasses import replace
@@ -100,19 +102,115 @@ def save_fields(setup: InnerLame, x: np.ndarray, folder: Path, name: str) -> Non
                  triangles=setup.mesh.t)
 
 
-def _save_checkpoint(folder: Path, record: dict, path: PathState, text: io.RecordText) -> None:
-    """Write the path state together with the record, then the record alone.
+class RunRecord:
+    """A run's ``result.json`` record in its folder: created or resumed, grown one step at a
+    time, checkpointed with the state that continues it, and written.
 
-    ``state.npz`` is the authoritative checkpoint: it holds the record of every
-    accepted step with the state needed to continue, in one atomic file.  If the
-    process dies between the two writes, ``result.json`` lags one step behind but is
-    itself complete and marked ``running``.
+    After every accepted step the record is checkpointed: ``state.npz`` (the authoritative
+    checkpoint, one atomic file) holds the record of every accepted step with the state
+    needed to continue, then ``result.json`` the record alone.  If the process dies between
+    the two writes, ``result.json`` lags one step behind but is itself complete and marked
+    ``running``.
+
+    Parameters
+    ----------
+    scene : Scene
+        The inputs (``params`` of a new record).
+    folder : Path
+        The run folder.
+    unknowns : int
+        The free unknowns of the solved system (the columns of the constraint map).
+    resumed : dict, optional
+        The record of an interrupted run (:func:`load_checkpoint`), continued in place.
+    extra : dict, optional
+        Keys of a new record after ``snaps`` (the dynamic protocol's ``handoff``).
+
+    Notes
+    -----
+    ``timing`` holds ``wall_s`` (of every process of the run), ``unknowns``,
+    ``factorizations`` and ``newton_iterations`` (totals over the steps' records, the
+    rejected time steps' ``rejected_factorizations`` and ``rejected_iterations`` and the
+    hand-off's counts included) and ``peak_rss_mb`` (the largest resident memory of any
+    process of the run, ``ru_maxrss``).
     """
+
+    def __init__(self, scene: Scene, folder: Path, unknowns: int, resumed: dict | None = None,
+                 extra: dict | None = None) -> None:
+        self.tic = time.perf_counter()
+        self.folder = folder
+        if resumed is None:
+            self.data = {"schema": io.SCHEMA, "status": "running", "reason": "",
+                         "params": scene.to_dict(), "steps": [], "snaps": [], **(extra or {}),
+                         "warnings": [], "timing": {"wall_s": 0.0}}
+        else:
+            self.data = resumed
+            self.data["status"], self.data["reason"] = "running", ""
+        timing = self.data["timing"]
+        self.previous_wall = timing["wall_s"]
+        self.previous_rss = timing.get("peak_rss_mb", 0.0)
+        self.unknowns = int(unknowns)
+        self.work = {"factorizations": 0, "newton_iterations": 0}
+        for step in [*self.data["steps"], self.data.get("handoff") or {}]:
+            self._count(step)
+        self.text = io.RecordText()
+
+    def _count(self, step: dict) -> None:
+        self.work["factorizations"] += (step.get("factorizations", 0)
+                                        + step.get("rejected_factorizations", 0))
+        self.work["newton_iterations"] += (step.get("newton_iterations", 0)
+                                           + step.get("rejected_iterations", 0))
+
+    @property
+    def steps(self) -> list[dict]:
+        """The records of the accepted steps, first to last."""
+        return self.data["steps"]
+
+    def append(self, step: dict) -> None:
+        """Add an accepted step's record and bring the timing up to date."""
+        self.data["steps"].append(step)
+        self._count(step)
+        self.stamp()
+
+    def add_handoff(self, handoff: dict) -> None:
+        """Record the dynamic protocol's hand-off (its solve counts into the totals)."""
+        self.data["handoff"] = handoff
+        self._count(handoff)
+
+    def stamp(self) -> None:
+        """Set ``timing``: wall time, unknowns, solver work and peak memory so far."""
+        # ru_maxrss is in KiB on Linux (bytes on macOS, where this over-reports by 1024)
+        rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+        self.data["timing"] = {
+            "wall_s": self.previous_wall + time.perf_counter() - self.tic,
+            "unknowns": self.unknowns, **self.work,
+            "peak_rss_mb": max(self.previous_rss, rss),
+        }
+
+    def end(self, status: str, reason: str = "") -> None:
+        """Mark the run ``complete``, ``failed`` or ``interrupted``, with its reason."""
+        self.data["status"], self.data["reason"] = status, reason
+
+    def checkpoint(self, **arrays: np.ndarray) -> None:
+        """Write ``state.npz`` (the record with ``arrays``), then ``result.json``."""
+        encoded = self.text(self.data)
+        io.write_npz(self.folder / "state.npz", record=np.array(encoded), **arrays)
+        io.write_json(self.folder / "result.json", encoded)
+
+    def write(self) -> None:
+        """Write ``result.json`` alone."""
+        io.write_json(self.folder / "result.json", self.text(self.data))
+
+
+def free_unknowns(setup) -> int:
+    """The free unknowns of ``setup``'s solved system: the columns of its constraint map."""
+    return int(setup.constraint(setup.scene.first_step).T.shape[1])
+
+
+def _path_arrays(path: PathState) -> dict[str, np.ndarray]:
+    """The arrays of a path checkpoint: states, loads, increment and the factor state."""
     extra = {} if path.factor_state is None else {"factor_state": path.factor_state}
-    encoded = text(record)
-    io.write_npz(folder / "state.npz", states=np.array(path.states), loads=np.array(path.loads),
-                 increment=np.array(path.increment), record=np.array(encoded), **extra)
-    io.write_json(folder / "result.json", encoded)
+    return {"states": np.array(path.states), "loads": np.array(path.loads),
+            "increment": np.array(path.increment), **extra}
 
 
 #: Peak resident memory per unknown at the reference size, measured on runs of this
@@ -213,8 +311,8 @@ def run_scene(
 ) -> dict:
     """Run ``scene`` and write its results into ``folder``.
 
-    The folder is created (and, with ``overwrite``, cleared of a previous run's files,
-    :data:`annulus.io.RUN_FILES`) only when the first step is accepted or the run fails,
+    The folder is created (and cleared of a previous run's files, of any kind of run,
+    :func:`annulus.io.prepare_folder`) only when the first step is accepted or the run fails,
     so a run stopped before its first step leaves nothing behind and loses nothing.
 
     Parameters
@@ -244,24 +342,16 @@ def run_scene(
     """
     if scene.protocol == "dynamic":
         return run_dynamic(scene, folder, overwrite, progress, resume)
-    tic = time.perf_counter()
     folder = io.check_folder(folder, overwrite or resume is not None)
     setup = discretize(scene)
+    record = RunRecord(scene, folder, free_unknowns(setup),
+                       None if resume is None else resume[0])
     warning = memory_warning(setup.space.size, scene.kinematics, available_memory())
     early = [warning] if warning else []
     if warning and notify is not None:
         notify(warning)
     measure_state = measure_lame if scene.problem == "lame" else measure
-    if resume is None:
-        record = {"schema": io.SCHEMA, "status": "running", "reason": "",
-                  "params": scene.to_dict(), "steps": [], "snaps": [], "warnings": [],
-                  "timing": {"wall_s": 0.0}}
-        start = None
-    else:
-        record, start = resume
-        record["status"], record["reason"] = "running", ""
-    previous_wall = record["timing"]["wall_s"]
-    text = io.RecordText()
+    start = None if resume is None else resume[1]
     last = {"x": None if start is None else start.states[-1]}
 
     def open_folder() -> None:
@@ -271,60 +361,81 @@ def run_scene(
 
     def on_step(step: Step) -> None:
         measured = measure_state(setup, step.x, step.load)
-        record["steps"].append(_step_record(step, measured, setup.copies))
+        record.append(_step_record(step, measured, setup.copies))
         last.update(x=step.x, path=step.path)
-        record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
         open_folder()
-        _save_checkpoint(folder, record, step.path, text)
+        record.checkpoint(**_path_arrays(step.path))
         if progress is not None:
             progress(step, measured)
 
     try:
         setup.follow(on_step, start)
-        record["status"] = "complete"
+        record.end("complete")
     except PathFailure as failure:
-        record["status"], record["reason"] = "failed", str(failure)
+        record.end("failed", str(failure))
         open_folder()
     except MemoryError:
         # The factorization's fill is the usual culprit; the accepted steps stay resumable.
-        record["status"] = "failed"
-        record["reason"] = (f"out of memory after {len(record['steps'])} accepted steps; "
-                            f"a coarser mesh or a sector needs less; continue with: "
-                            f"annulus run --resume {folder}")
+        record.end("failed", f"out of memory after {len(record.steps)} accepted steps; "
+                   f"a coarser mesh or a sector needs less; continue with: "
+                   f"annulus run --resume {folder}")
         open_folder()
     except KeyboardInterrupt:
         if last["x"] is None:
             raise  # nothing accepted, nothing written
-        record["status"] = "interrupted"
-        record["reason"] = f"interrupted; continue with: annulus run --resume {folder}"
+        record.end("interrupted", f"interrupted; continue with: annulus run --resume {folder}")
         if "path" in last:  # the checkpoint may lag the record if the stop came mid-write
             open_folder()
-            _save_checkpoint(folder, record, last["path"], text)
-        record["timing"]["wall_s"] = previous_wall
-        _finish(setup, record, folder, last["x"], tic, text, early)
+            record.checkpoint(**_path_arrays(last["path"]))
+        _finish(setup, record, last["x"], early)
         raise
-    record["timing"]["wall_s"] = previous_wall
-    return _finish(setup, record, folder, last["x"], tic, text, early)
+    return _finish(setup, record, last["x"], early)
 
 
-def _finish(setup: InnerLame, record: dict, folder: Path, x: np.ndarray | None,
-            tic: float, text: io.RecordText, early: list[str]) -> dict:
+def _finish(setup: InnerLame, record: RunRecord, x: np.ndarray | None,
+            early: list[str]) -> dict:
     """Snaps, validity warnings, ``result.json``, then the fields and plots of state ``x``.
 
     ``result.json`` is written before the plots, so a second interruption while plotting
     loses no record; it is rewritten with the final wall time afterwards.
     """
-    record["snaps"] = _snaps(record["steps"])
-    record["warnings"] = early + validity.warnings(setup.scene, record["steps"])
-    wall = record["timing"]["wall_s"]
-    record["timing"]["wall_s"] = wall + time.perf_counter() - tic
-    io.write_json(folder / "result.json", text(record))
+    data, folder = record.data, record.folder
+    data["snaps"] = _snaps(data["steps"])
+    data["warnings"] = early + validity.warnings(setup.scene, data["steps"])
+    record.stamp()
+    record.write()
     if x is not None:
         save_fields(setup, x, folder, "final")
-        _figures(setup, x, record, folder)
-        record["timing"]["wall_s"] = wall + time.perf_counter() - tic
-        io.write_json(folder / "result.json", text(record))
-    return record
+        _figures(setup, x, data, folder)
+        record.stamp()
+        record.write()
+    return data
+
+
+def wrinkles(steps: list[dict]) -> str:
+    """What a Lamé run's last step shows of wrinkles, as its summary and plots state it.
+
+    ``m`` counts the sign changes of the inner rim's height, which a flat sheet inherits
+    from its imperfection; it is a wrinkle count only where a wrinkled zone exists
+    (``wrinkled_extent > 1``, :func:`annulus.observe.wrinkled_zone.wrinkled_extent`).
+    """
+    last = steps[-1]
+    if last["wrinkled_extent"] > 1.0:
+        return f"m = {last['m']}, wrinkled zone to r = {last['wrinkled_extent']:.4f}"
+    if all(step["wrinkled_extent"] <= 1.0 for step in steps):
+        return "no wrinkles formed (hoop tension up to the inner rim on every step)"
+    return "no wrinkled zone at the last step (hoop tension up to the inner rim)"
+
+
+def summary(record: dict, folder: Path) -> str:
+    """The line ``annulus run`` prints for a complete run in ``folder``."""
+    steps, last = record["steps"], record["steps"][-1]
+    tail = (f"energy = {last['energy_total']:.4e} J (full annulus), "
+            f"wall {record['timing']['wall_s']:.1f} s")
+    if record["params"]["problem"] == "lame":
+        return f"{folder}: {len(steps)} steps, tau = {last['tau']:.4g}, {wrinkles(steps)}, {tail}"
+    return (f"{folder}: {len(steps)} steps, Delta = {last['delta']:.4g}, m = {last['m']}, "
+            f"alpha_in = {last['alpha_in']:.4f}, alpha_out = {last['alpha_out']:.4f} rad, {tail}")
 
 
 def full_annulus(setup: InnerLame, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -338,9 +449,12 @@ def _figures(setup: InnerLame, x: np.ndarray, record: dict, folder: Path) -> Non
     points, triangles = full_annulus(setup, deformed_points(setup, x))
     last = record["steps"][-1]
     scene = setup.scene
-    load = (f"$\\tau$ = {last['tau']:.3g}" if scene.problem == "lame"
-            else f"$\\Delta$ = {last['delta']:.3g}")
-    title = f"w = {scene.w:g}, t = {scene.t:g}, {load}, m = {last['m']}"
+    if scene.problem == "lame":
+        count = f"m = {last['m']}" if last["wrinkled_extent"] > 1.0 else "no wrinkles"
+        shown = f"$\\tau$ = {last['tau']:.3g}, {count}"
+    else:
+        shown = f"$\\Delta$ = {last['delta']:.3g}, m = {last['m']}"
+    title = f"w = {scene.w:g}, t = {scene.t:g}, {shown}"
     plots.shape_3d(points, triangles, folder / "shape.png", title)
     plots.top_view(points, triangles, folder / "top.png", title)
     if scene.problem == "lame":
@@ -422,10 +536,13 @@ def run_dynamic(
     and the returned record are those of :func:`run_scene`; checkpoints are written after
     every step and ``resume`` continues either stage exactly.
     """
-    tic = time.perf_counter()
-    folder = io.prepare_folder(folder, overwrite or resume is not None)
-    (folder / "frames").mkdir(exist_ok=True)
+    # A resumed run keeps its folder as it is: the checkpoint and the frames written so far.
+    folder = (io.prepare_folder(folder, overwrite) if resume is None
+              else io.check_folder(folder, True))
+    (folder / io.FRAMES).mkdir(exist_ok=True)
     setup = discretize(scene)  # FvK or exact; mass_matrix takes either space
+    record = RunRecord(scene, folder, free_unknowns(setup),
+                       None if resume is None else resume[0], extra={"handoff": None})
     mass = mass_matrix(setup.space, scene.material, scene.density, scene.inplane_inertia)
     potential = IncrementalPotential(setup.problem, mass, SCHEMES[scene.scheme], scene.damping)
     # The error floor: a step moving the sheet (RMS) by 1e-3 t is held to tolerance x that.
@@ -440,18 +557,13 @@ def run_dynamic(
     t_stop = scene.ramp_time * (
         smooth_step_inverse(end / scene.delta_max) if end < scene.delta_max else 1.0)
     if resume is None:
-        record = {"schema": io.SCHEMA, "status": "running", "reason": "",
-                  "params": scene.to_dict(), "steps": [], "snaps": [], "handoff": None,
-                  "warnings": [], "timing": {"wall_s": 0.0}}
         start = initial_state(setup.problem, setup.reference_state(), options)
     else:
-        record, start = resume
-        record["status"], record["reason"] = "running", ""
-    previous_wall = record["timing"]["wall_s"]
-    text = io.RecordText()
+        start = resume[1]
+    data = record.data
 
     def on_dynamic(step: DynamicStep) -> None:
-        index = len(record["steps"])
+        index = len(record.steps)
         last = step.time >= t_stop * (1 - 1e-12)
         full = index % scene.output_every == 0 or last
         measured = _dynamic_record(setup, step, full)
@@ -459,21 +571,17 @@ def run_dynamic(
             measured["frame"] = f"frames/frame_{index:05d}.vtu"
             save_fields(setup, step.x, folder, measured["frame"][:-4])
             (folder / f"{measured['frame'][:-4]}.npz").unlink()
-        record["steps"].append(measured)
-        record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
-        encoded = text(record)
-        io.write_npz(folder / "state.npz", record=np.array(encoded), **step.state.arrays())
-        io.write_json(folder / "result.json", encoded)
+        record.append(measured)
+        record.checkpoint(**step.state.arrays())
         if full:
-            _write_series(folder, record["steps"])
+            _write_series(folder, record.steps)
         if progress is not None:
             progress(Step(step.load, step.x, step.solve), measured)
 
     def on_static(step: Step) -> None:
         measured = {**measure(setup, step.x, step.load), "stage": "static"}
-        record["steps"].append(_step_record(step, measured, setup.copies))
-        record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
-        _save_checkpoint(folder, record, step.path, text)
+        record.append(_step_record(step, measured, setup.copies))
+        record.checkpoint(**_path_arrays(step.path))
         if progress is not None:
             progress(step, measured)
 
@@ -490,38 +598,37 @@ def run_dynamic(
             final = path.states[-1]
             steps = setup.follow(on_static, path)
             final = steps[-1].x if steps else final
-        record["status"] = "complete"
+        record.end("complete")
     except DynamicsFailure as failure:
-        record["status"], record["reason"] = "failed", str(failure)
-        final = failure.state.x if record["steps"] else None
+        record.end("failed", str(failure))
+        final = failure.state.x if record.steps else None
     except PathFailure as failure:
-        record["status"], record["reason"] = "failed", str(failure)
+        record.end("failed", str(failure))
         final = failure.steps[-1].x if failure.steps else final
     except KeyboardInterrupt:
-        record["status"] = "interrupted"
-        record["reason"] = f"interrupted; continue with: annulus run --resume {folder}"
-        record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
-        io.write_json(folder / "result.json", text(record))
+        record.end("interrupted", f"interrupted; continue with: annulus run --resume {folder}")
+        record.stamp()
+        record.write()
         raise
-    record["dynamics"] = validity.kinetic_summary(record["steps"], scene.t)
-    record["warnings"] = validity.warnings(scene, record["steps"])
-    record["snaps"] = _snaps([s for s in record["steps"] if s.get("stage") == "static"])
+    data["dynamics"] = validity.kinetic_summary(data["steps"], scene.t)
+    data["warnings"] = validity.warnings(scene, data["steps"])
+    data["snaps"] = _snaps([s for s in data["steps"] if s.get("stage") == "static"])
     if final is not None:
         save_fields(setup, final, folder, "final")
-        full_steps = [s for s in record["steps"] if "alpha_in" in s]
+        full_steps = [s for s in data["steps"] if "alpha_in" in s]
         if full_steps:
-            _figures(setup, final, {**record, "steps": full_steps}, folder)
-        dynamic = [s for s in record["steps"] if s.get("stage") == "dynamic"]
+            _figures(setup, final, {**data, "steps": full_steps}, folder)
+        dynamic = [s for s in data["steps"] if s.get("stage") == "dynamic"]
         if dynamic:
             plots.wavenumber_history(dynamic, folder / "wavenumber.png")
             plots.dynamic_energies(dynamic, folder / "energies_time.png")
-    record["timing"]["wall_s"] = previous_wall + time.perf_counter() - tic
-    io.write_json(folder / "result.json", text(record))
-    return record
+    record.stamp()
+    record.write()
+    return data
 
 
 def _hand_off(setup: InnerLame, x: np.ndarray, delta: float, newton: NewtonOptions,
-              record: dict) -> PathState:
+              record: RunRecord) -> PathState:
     """Minimize the dynamic state statically at ``delta``; record the hand-off; start the path.
 
     The moving state can be far from the static minimum, so the descent gets the iteration
@@ -529,10 +636,10 @@ def _hand_off(setup: InnerLame, x: np.ndarray, delta: float, newton: NewtonOptio
     """
     budget = replace(newton, max_iterations=PathOptions().snap_iterations)
     result = minimize(setup.problem, x, setup.constraint(delta), budget)
-    before = record["steps"][-1]
+    before = record.steps[-1]
     m_after = obs.sign_change_wavenumber(
         setup.full_ring(deformed_points(setup, result.x), setup.scene.n_r)[2])
-    record["handoff"] = {
+    record.add_handoff({
         "time": before["time"], "delta": delta, "m_dynamic": before["m"], "m_static": m_after,
         "m_fourier_dw_dynamic": before["m_fourier_dw"],
         "m_fourier_dw_static": _outer_dw_modes(setup, result.x)[0],
@@ -540,8 +647,8 @@ def _hand_off(setup: InnerLame, x: np.ndarray, delta: float, newton: NewtonOptio
         "kinetic_dynamic": float(before["energy_kinetic"]),
         "energy_static": result.energy, "converged": result.converged,
         "negative_eigenvalues": result.negative_eigenvalues, "newton_iterations":
-        result.iterations,
-    }
+        result.iterations, "factorizations": result.factorizations,
+    })
     if not result.converged:
         raise PathFailure(f"hand-off at Delta = {delta:.6g}: {result.reason}", [])
     return PathState([result.x], [delta], setup.scene.first_step)

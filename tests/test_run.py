@@ -110,7 +110,7 @@ def test_hoop_strain_of_a_uniform_dilation():
 
 def test_sector_energies_are_whole_annulus(tmp_path, capsys):
     """A sector without a mesh takes 24 elements per wavelength, says so, and reports every
-    energy for the full annulus: energy_total = bending + stretching (issue 13)."""
+    energy for the full annulus: energy_total = bending + stretching."""
     out = tmp_path / "sector"
     argv = ["run", "--w", "0.25", "--t", "5e-3", "--imperfection", "mode 6", "--sector", "1",
             "--amplitude", "2", "--delta-max", "0.002", "--quiet", "--out", str(out)]
@@ -229,8 +229,9 @@ def test_overwrite_clears_the_previous_run_and_an_interrupted_run_keeps_its_fiel
         run_scene(scene, out, overwrite=True, progress=stop)
     record = json.loads((out / "result.json").read_text())
     assert record["status"] == "interrupted" and len(record["steps"]) == 1
-    for name in RUN_FILES:
-        assert (out / name).read_bytes() != b"old", name
+    for name in RUN_FILES:  # rewritten, or gone where this kind of run writes no such file
+        assert not (out / name).exists() or (out / name).read_bytes() != b"old", name
+    assert (out / "final.vtu").exists() and (out / "shape.png").exists()
     assert (out / "notes.txt").read_text() == "mine"
 
 
