@@ -107,3 +107,118 @@ def test_inner_lame_exercise_answers(inner_lame):
     assert shared
     assert all(abs(r["alpha_in"] - strong[round(r["delta"], 6)]) < np.radians(0.2)
                for r in shared)
+
+
+#: A smaller size than QUICK for the test of 06_paper_figures: the coarsest allowed mesh
+#: (MIN_ELEMENTS_PER_WAVELENGTH = 6), Fig. 4b's first sample, no Fig. 5 amplitude series.
+SMALL_FIGURES = {"name": "small", "elements_per_wavelength": 6, "max_step": 0.05,
+                 "samples": 1, "amplitudes": ()}
+
+
+def test_paper_figures_imports_silently(capsys):
+    """Importing 06_paper_figures prints nothing and runs nothing."""
+    _load("06_paper_figures")
+    assert capsys.readouterr().out == ""
+
+
+def test_paper_figures_cases_and_fig4c(tmp_path):
+    """all_cases holds Fig. 4c's samples and Fig. 5's amplitudes once each; Fig. 4c is made
+    from the runs with alpha_in on the FvK isometry within 1.5 degrees.
+
+    1.5 degrees is the bound docs/figures.md states for the quick figures (checked there by
+    tests/test_figures.py); it holds on this coarser mesh too.  The quick Fig. 5 numbers the
+    text quotes (U_model/U_kappa 1.21, U_model/U_sim 0.96) are checked by
+    tests/test_figures.py, which makes every quick figure once.
+    """
+    from annulus.figures import QUICK, Size
+
+    tutorial = _load("06_paper_figures")
+    quick = tutorial.all_cases(QUICK)
+    assert len(quick) == QUICK.samples + len(QUICK.amplitudes) - 1  # Fig. 5's 5 t is 4c's
+    assert all(quick.count(c) == 1 for c in quick)
+    size = Size(**SMALL_FIGURES)
+    (record,) = tutorial.run_all(tmp_path, size)
+    assert record["status"] == "complete" and record["steps"][-1]["m"] == 10
+    slopes = tutorial.fig4c.make(tmp_path, size)
+    for s in slopes["series"]:
+        assert abs(s["alpha_in"][-1] - model.alpha_in_fvk(s["delta"][-1])) < np.radians(1.5)
+    assert tutorial.slopes_table(slopes).count("\n") == len(slopes["series"])
+    assert tutorial.show(tmp_path / "fig4c.png").axes
+
+
+def test_paper_figures_exact_flanks_follow_cos_alpha():
+    """The text's claim: FvK flanks on the FvK isometry, exact flanks near cos a = 1 - D.
+
+    At 6 elements per wavelength each flank slope is closer to its own kinematics' isometry
+    than to the other's (the two are 2.05 degrees apart at Delta = 0.267), and the exact one
+    lies below FvK's.
+    """
+    from annulus.figures import Size
+
+    tutorial = _load("06_paper_figures")
+    table = tutorial.kinematics_table(Size(**SMALL_FIGURES))
+    d = table["fvk"]["delta"]
+    assert d == pytest.approx(0.267) and table["exact"]["delta"] == pytest.approx(0.267)
+    exact_curve, fvk_curve = model.alpha_in(d), model.alpha_in_fvk(d)
+    assert abs(table["fvk"]["flank"] - fvk_curve) < abs(table["fvk"]["flank"] - exact_curve)
+    assert abs(table["exact"]["flank"] - exact_curve) < abs(table["exact"]["flank"] - fvk_curve)
+    assert table["exact"]["flank"] < table["fvk"]["flank"]
+    assert table["exact"]["m"] == table["fvk"]["m"] == 7
+    assert "flank slope" in tutorial.format_kinematics(table)
+
+
+def test_dynamic_wavenumber_emerges_and_coarsens(capsys):
+    """07_dynamic_wavenumber: the numbers its text quotes for the seed-0 run.
+
+    The run is deterministic (fixed seed, fixed step rules), so the claims are checked to
+    the digits the text prints: onset near Delta = 0.035 with m = 10, the kinetic peak
+    43 %, the final m = 8 by both measures from Delta = 0.067 on.
+    """
+    tutorial = _load("07_dynamic_wavenumber")
+    assert capsys.readouterr().out == ""
+    records = tutorial.run()
+    s = tutorial.summary(records)
+    assert s["onset_delta"] == pytest.approx(0.035, abs=0.0005)
+    assert s["onset_m"] == 10
+    assert round(s["kinetic_peak"], 2) == 0.43
+    assert (s["final_m"], s["final_m_fourier"]) == (8, 8)
+    assert s["settled_delta"] == pytest.approx(0.067, abs=0.0005)
+    # Before the onset the motion stays below t, as the text says.
+    assert all(r["max_dw"] <= tutorial.SCENE["t"] for r in records
+               if r["delta"] < s["onset_delta"])
+    assert records[-1]["delta"] == pytest.approx(tutorial.SCENE["delta_max"], rel=1e-12)
+    assert tutorial.plot(records).axes
+
+
+def test_work_precision_errors_fall_with_the_mesh(capsys):
+    """08_work_precision on its two cheapest meshes: the text's U_sim at 8 per wavelength and
+    its 32.7 % error, errors falling and above 1 %, unknowns growing.
+
+    References: U_sim = 1.09e-2 J at 8 elements per wavelength (docs/figures.md, Fig. 5
+    mesh table, amplitude 5 t, quoted to 3 digits: rel 5e-3); the error 32.7 % (the
+    tutorial's table, to its printed digit).
+    """
+    tutorial = _load("08_work_precision")
+    assert capsys.readouterr().out == ""
+    rows = tutorial.study((6, 8))
+    coarse, fine = rows
+    assert fine["U_sim"] == pytest.approx(1.09e-2, rel=5e-3)
+    assert round(100 * fine["error"], 1) == 32.7
+    assert coarse["error"] > fine["error"] > 0.01
+    assert all(r["U_sim"] > tutorial.REFERENCE for r in rows)  # exercise 2
+    assert coarse["unknowns"] < fine["unknowns"] and all(r["m"] == 25 for r in rows)
+    assert tutorial.observed_order(rows) > 0
+    assert tutorial.table(rows).count("\n") == len(rows)
+    assert tutorial.plot(rows).axes
+
+
+def test_dynamic_wavenumber_static_protocol_tilts():
+    """07's exercise 2: from the same noise the quasi-static path is in the m = 1 tilt from
+    its first step (checked to Delta = 1e-4; the answer quotes the whole path to 0.1)."""
+    from annulus.scenes import discretize, load_scene
+
+    tutorial = _load("07_dynamic_wavenumber")
+    setup = discretize(load_scene(None, {**tutorial.SCENE, "protocol": "static",
+                                         "delta_max": 1e-4}))
+    steps = setup.follow()
+    assert all(tutorial.outer_modes(setup, s.x)[:2] == (1, 1) for s in steps)
