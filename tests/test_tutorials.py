@@ -222,3 +222,30 @@ def test_dynamic_wavenumber_static_protocol_tilts():
                                          "delta_max": 1e-4}))
     steps = setup.follow()
     assert all(tutorial.outer_modes(setup, s.x)[:2] == (1, 1) for s in steps)
+
+
+def test_tutorial_links_resolve_in_the_site():
+    """Every Markdown link of tutorials 05-08 points at a page of the site.
+
+    mkdocs-jupyter renders ``docs/tutorials/NAME.py`` at ``tutorials/NAME/`` and leaves the
+    links of its Markdown cells as written (the strict build does not check them), so they
+    are site URLs: ``../../X/`` is ``docs/X.md``, ``../NAME/`` the tutorial ``NAME.py``,
+    ``../`` the tutorials' index.
+    """
+    import re
+
+    docs = TUTORIALS.parent
+    names = ("05_inner_lame", "06_paper_figures", "07_dynamic_wavenumber", "08_work_precision")
+    for name in names:
+        links = re.findall(r"\]\(([^)\s]+)\)", (TUTORIALS / f"{name}.py").read_text())
+        assert links, name
+        for link in links:
+            target = (Path("/tutorials") / name / link).resolve()  # the page's URL is a folder
+            parts = target.relative_to("/").parts
+            if parts == ("tutorials",):
+                page = TUTORIALS / "README.md"
+            elif parts[0] == "tutorials":
+                page = TUTORIALS / f"{parts[1]}.py"
+            else:
+                page = docs / f"{'/'.join(parts)}.md"
+            assert link.endswith("/") and page.exists(), f"{name}: {link}"

@@ -256,9 +256,9 @@ if __name__ == "__main__":
 #
 # ## Read next
 #
-# - [The inner-Lamé contraction: `annulus run`](../inner_lame.md): the same run from the
+# - [The inner-Lamé contraction: `annulus run`](../../inner_lame/): the same run from the
 #   command line, its step control, snaps and folds.
-# - [Observables](../observables.md): how $m$, the slopes and the energies are measured.
-# - [The cone-triangle model](../model.md): the derivations behind `model.predictions`.
-# - [From a run to the paper](06_paper_figures.py): Figs. 4c and 5, and FvK against exact
+# - [Observables](../../observables/): how $m$, the slopes and the energies are measured.
+# - [The cone-triangle model](../../model/): the derivations behind `model.predictions`.
+# - [From a run to the paper](../06_paper_figures/): Figs. 4c and 5, and FvK against exact
 #   kinematics.

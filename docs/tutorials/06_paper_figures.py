@@ -20,7 +20,7 @@
 # The sizes are `annulus.figures.QUICK` (8 elements per wavelength, largest step 0.03, six of
 # Fig. 4b's samples, amplitudes 5, 1, 0.2 t for Fig. 5: what `annulus figure NAME --quick`
 # and the test suite run) and `FULL` (24 per wavelength, the 1 % mesh of
-# [performance](../performance.md)).  The script runs QUICK, about a minute and a half of
+# [performance](../../performance/)).  The script runs QUICK, about a minute and a half of
 # CPU with two workers.
 
 # %%
@@ -85,9 +85,11 @@ if __name__ == "__main__":
 #
 # Its `comparison` rows set each sample's last step beside the paper's curve.  What the
 # quick figure shows: every sample's $\alpha_{\rm in}$ at $\Delta = 0.267$ lies within 1.5°
-# of the FvK isometry (44.9°), 2° above the paper's 42.9°; $\alpha_{\rm out}$ lies above
-# Eq. alphaOut for the narrowly splayed samples and below it for the most splayed one
-# (η = 1.8), where the paper, too, finds it below.
+# of the FvK isometry (44.9°), 2° above the paper's 42.9° (the last section explains
+# why).  $\alpha_{\rm out}$ lies above Eq. alphaOut for every quick sample, by 0.6° to 5°;
+# the paper finds it on the curve for small $\eta$ and below it for large $\eta$, and on
+# the full mesh (docs/figures.md, Fig. 4c) the three most splayed (η ≥ 0.84) do fall below it:
+# where $\alpha_{\rm out}$ lies needs the resolved mesh, $\alpha_{\rm in}$ does not.
 
 # %%
 def show(png: Path):
@@ -252,15 +254,17 @@ if __name__ == "__main__":
 #    exact $\alpha_{\rm in}$ rises by about a degree (41.50° at 12): the flank is the
 #    mesh-independent measure of the tilt.
 # 3. **Where Fig. 4c's α_out comes from.**  For the most splayed sample (η = 1.8), is
-#    $\alpha_{\rm out}$ above or below Eq. alphaOut at $\Delta = 0.267$, and by how much?
-#    *Answer*: below, by about 2° on the quick mesh (`slopes_table(slopes)`; 30.4° against
-#    32.5° on the full mesh, docs/figures.md).
+#    $\alpha_{\rm out}$ above or below Eq. alphaOut at $\Delta = 0.267$?
+#    *Answer*: on the quick mesh above, 33.0° against 32.5° (`slopes_table(slopes)`); on
+#    the full mesh below, 30.4° (docs/figures.md), as in the paper.  The coarse mesh's
+#    stiffness moves the outer slope by several degrees, and the sign of this comparison
+#    with it.
 #
 # ## Read next
 #
-# - [The paper's figures](../figures.md): every figure, its full-size numbers and what
+# - [The paper's figures](../../figures/): every figure, its full-size numbers and what
 #   explains each difference from the paper.
-# - [Geometrically exact kinematics](../exact.md): the Koiter energy, its validation and
+# - [Geometrically exact kinematics](../../exact/): the Koiter energy, its validation and
 #   the side-by-side runs.
-# - [The cone-triangle model](../model.md): Eqs. alphaIn, alphaOut and the energies.
-# - [Letting m emerge](07_dynamic_wavenumber.py): the wavenumber without a prescribed mode.
+# - [The cone-triangle model](../../model/): Eqs. alphaIn, alphaOut and the energies.
+# - [Letting m emerge](../07_dynamic_wavenumber/): the wavenumber without a prescribed mode.

@@ -201,8 +201,8 @@ if __name__ == "__main__":
 #
 # ## Read next
 #
-# - [Dynamics](../dynamics.md): the protocol, the schemes, the step control and the energy
+# - [Dynamics](../../dynamics/): the protocol, the schemes, the step control and the energy
 #   bookkeeping.
-# - [Wavenumber selection](../wavenumber.md): buckling thresholds, and what the dynamic
+# - [Wavenumber selection](../../wavenumber/): buckling thresholds, and what the dynamic
 #   $m$ depends on.
-# - [Run time against error](08_work_precision.py): how fine a mesh must be.
+# - [Run time against error](../08_work_precision/): how fine a mesh must be.

@@ -153,8 +153,8 @@ if __name__ == "__main__":
 #
 # ## Read next
 #
-# - [Performance: run time against error](../performance.md): the bench, where the time
+# - [Performance: run time against error](../../performance/): the bench, where the time
 #   goes, and the targets.
-# - [Validation](../validation.md): the cases with known answers behind the elements.
-# - [Geometrically exact kinematics](../exact.md): its mesh series and cost.
-# - [The tutorials](README.md): the whole track.
+# - [Validation](../../validation/): the cases with known answers behind the elements.
+# - [Geometrically exact kinematics](../../exact/): its mesh series and cost.
+# - [The tutorials](../): the whole track.
