@@ -137,7 +137,7 @@ def test_paper_figures_cases_and_fig4c(tmp_path):
     assert len(quick) == QUICK.samples + len(QUICK.amplitudes) - 1  # Fig. 5's 5 t is 4c's
     assert all(quick.count(c) == 1 for c in quick)
     size = Size(**SMALL_FIGURES)
-    (record,) = tutorial.run_all(tmp_path, size)
+    (record,) = tutorial.run_all(tmp_path, size, workers=1)  # one case: one worker
     assert record["status"] == "complete" and record["steps"][-1]["m"] == 10
     slopes = tutorial.fig4c.make(tmp_path, size)
     for s in slopes["series"]:

@@ -20,8 +20,8 @@
 # The sizes are `annulus.figures.QUICK` (8 elements per wavelength, largest step 0.03, six of
 # Fig. 4b's samples, amplitudes 5, 1, 0.2 t for Fig. 5: what `annulus figure NAME --quick`
 # and the test suite run) and `FULL` (24 per wavelength, the 1 % mesh of
-# [performance](../../performance/)).  The script runs QUICK, about a minute and a half of
-# CPU with two workers.
+# [performance](../../performance/)).  The script runs QUICK: about two minutes of CPU,
+# shared by two worker processes.
 
 # %%
 from __future__ import annotations
@@ -233,8 +233,9 @@ if __name__ == "__main__":
     print(format_kinematics(kinematics_table()))
 
 # %% [markdown]
-# The FvK flanks lie on the FvK isometry and the exact flanks near $\cos\alpha = 1-\Delta$:
-# the 2° of Fig. 4c are FvK's, not the model's.  On finer meshes (12, 16 and 24 elements
+# On the quick mesh the FvK flanks are at 45.26°, 0.35° above the FvK isometry, and the
+# exact flanks at 43.06°, 0.2° above $\cos\alpha = 1-\Delta$: the 2° of Fig. 4c are FvK's,
+# not the model's.  On finer meshes (12, 16 and 24 elements
 # per wavelength, docs/exact.md, "The narrow, strongly splayed case") the exact flank slope
 # is 43.3–43.4° and FvK's 45.4–45.5°, and the exact zero-crossing-to-crest $\alpha_{\rm in}$
 # rises toward the curve (41.50°, 41.92°, 42.63°) as the crests sharpen.  On the
@@ -249,10 +250,10 @@ if __name__ == "__main__":
 #    mesh, −0.1 % on the 1 % mesh).
 # 2. **The exact crest.**  Rerun the pair at 12 elements per wavelength,
 #    `format_kinematics(kinematics_table(dataclasses.replace(QUICK,
-#    elements_per_wavelength=12)))` (about twice the CPU).  *Answer*
-#    (docs/exact.md): the exact flank slope moves by less than 0.2° (43.33° at 12), the
-#    exact $\alpha_{\rm in}$ rises by about a degree (41.50° at 12): the flank is the
-#    mesh-independent measure of the tilt.
+#    elements_per_wavelength=12)))` (about twice the CPU).  *Answer* (docs/exact.md, "The
+#    narrow, strongly splayed case"): the exact flank slope moves by 0.3° (43.06° here at 8,
+#    43.33° at 12), the exact $\alpha_{\rm in}$ by 0.9° (40.60° → 41.50°): the flank is
+#    the measure of the tilt that the crest's rounding does not lower.
 # 3. **Where Fig. 4c's α_out comes from.**  For the most splayed sample (η = 1.8), is
 #    $\alpha_{\rm out}$ above or below Eq. alphaOut at $\Delta = 0.267$?
 #    *Answer*: on the quick mesh above, 33.0° against 32.5° (`slopes_table(slopes)`); on

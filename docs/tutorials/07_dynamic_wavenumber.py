@@ -20,8 +20,9 @@
 #
 # $$ M a + c\,M v + \nabla E(x) = f_{\rm rim}, $$
 #
-# $M$ the consistent mass of the deflection, $\rho t\int w\,z\,dA$ (the membrane follows
-# quasi-statically: its waves are 20–100 times faster than the bending ones).  Backward
+# $M$ the consistent mass of the deflection, $\rho t\int w\,z\,dA$ (the scene default
+# `inplane_inertia = false`: the membrane follows quasi-statically, since its waves are
+# far faster than the bending ones, docs/dynamics.md).  Backward
 # Euler writes the new acceleration and velocity as affine functions of the new position,
 # and the step is the minimizer of the *incremental potential*
 #

@@ -119,6 +119,7 @@ def plot(rows: list[dict]):
     for r in rows:
         ax.annotate(f"  {r['n']} per wavelength", (r["cpu_s"], r["error"]), fontsize=8)
     ax.axhline(0.01, color="k", ls=":", lw=1, label="1 %")
+    ax.margins(x=0.3)  # room for the labels
     ax.set(xlabel="CPU time (s)", ylabel=r"relative error of $U_{\rm sim}$, $\Delta = 0.267$",
            title="representative sector, w = 1, m = 25")
     ax.legend()
