@@ -114,7 +114,8 @@ if __name__ == "__main__":
     tic = time.process_time()
     records = run()
     print(f"{len(records)} time steps, {time.process_time() - tic:.1f} CPU s")
-    for r in records[:: max(1, len(records) // 25)] + records[-1:]:
+    shown = sorted({*range(0, len(records), max(1, len(records) // 25)), len(records) - 1})
+    for r in (records[i] for i in shown):
         print(f"t = {r['time']:.3f} s  Delta = {r['delta']:.4f}  m = {r['m']:3d}  "
               f"Fourier m = {r['m_fourier']:3d}  max|w - w0|/t = {r['max_dw'] / SCENE['t']:8.3g}"
               f"  K/E = {r['kinetic'] / max(r['elastic'], 1e-300):.2g}")
