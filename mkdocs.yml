@@ -45,6 +45,7 @@ nav:
       - The wavenumber over (t, w): wavenumber_grid.md
   - User guide:
       - Runs: inner_lame.md
+      - Scene keys: scene_keys.md
       - Rim variants and the Lamé problem: scenes.md
       - Results: results.md
       - Sweeps: sweeps.md

@@ -31,7 +31,7 @@ import numpy as np
 from model.predictions import PREDICTION_UNITS
 
 from . import io
-from .scenes.scene import Scene, load_scene
+from .scenes.scene import Scene, id_defaults, load_scene
 
 #: Version of the catalog layout (docs/results.md); 2: case ids relative to :data:`ID_DEFAULTS`.
 CATALOG_SCHEMA = "annulus.catalog/2"
@@ -57,49 +57,11 @@ MODEL_KEYS = tuple(k for k in PREDICTION_UNITS if k not in _MODEL_INPUTS) + (
 COLUMNS = ("id", "status", "reason", "folder", *SCENE_KEYS, *MEASURED,
            *(f"model_{k}" for k in MODEL_KEYS))
 #: The scene values a case id is taken relative to (:func:`case_id`): the scene defaults of
-#: catalog schema 2, fixed here so that a changed default moves no scene to another id.  A
-#: :class:`~annulus.scenes.scene.Scene` key not listed here is compared with its own default
-#: instead, and left out of the hash there.
-ID_DEFAULTS = {
-    "w": 1.0,
-    "t": 0.00267,
-    "E": 907125.0,
-    "nu": 0.475,
-    "delta_max": 0.267,
-    "imperfection": "mode 12",
-    "amplitude": 5.0,
-    "seed": 0,
-    "mode_band": [2, 40],
-    "spectral_slope": 0.0,
-    "random_weights": "normal",
-    "n_r": 10,
-    "n_theta": 192,
-    "grading": 0.0,
-    "membrane_order": 3,
-    "bending": "morley",
-    "first_step": 0.0001,
-    "max_step": 0.02,
-    "elements_per_wavelength": None,
-    "problem": "inner-lame",
-    "tension_in": 0.0,
-    "tension_out": 0.0,
-    "rim": "inner-lame",
-    "sector": None,
-    "protocol": "static",
-    "density": 1000.0,
-    "ramp_time": 20.0,
-    "damping": 5.0,
-    "scheme": "backward_euler",
-    "time_step": 0.01,
-    "max_time_step": 0.2,
-    "min_time_step": 1e-06,
-    "inplane_inertia": False,
-    "dynamic_until": 1.0,
-    "end_delta": 1.0,
-    "output_every": 10,
-    "kinematics": "fvk",
-    "noise": 0.0,
-}
+#: catalog schema 2, frozen in each :class:`~annulus.scenes.scene.Scene` field's metadata
+#: (:func:`~annulus.scenes.scene.id_defaults`) so that a changed default moves no scene to
+#: another id.  A key without one is compared with its own default instead, and left out of
+#: the hash there.
+ID_DEFAULTS = id_defaults()
 
 
 def expand(spec: dict) -> list[dict]:

@@ -18,6 +18,8 @@ import tempfile
 _ROLE = re.compile(r":(?:func|class|meth|mod|data|attr|exc|obj):<code>(~?)([\w.]+)</code>")
 _PLAIN_ROLE = re.compile(r":(?:math|ref|py:\w+):(?=<code>)")
 
+_KEY_TABLE = "<!-- scene-key-table -->"
+
 _state: dict = {}
 
 
@@ -45,6 +47,15 @@ def _reference(match: re.Match) -> str:
     short, name = match.groups()
     title = name.rpartition(".")[2] if short else name  # Sphinx's ~: show the last part
     return f'<autoref identifier="{name}" optional><code>{title}</code></autoref>'
+
+
+def on_page_markdown(markdown: str, page, config, files) -> str:
+    """The scene keys' table, generated from the ``Scene`` fields (docs/scene_keys.md)."""
+    if _KEY_TABLE in markdown:
+        from annulus.scenes.scene import key_table
+
+        markdown = markdown.replace(_KEY_TABLE, key_table())
+    return markdown
 
 
 def on_page_content(html: str, page, config, files) -> str:

@@ -133,7 +133,9 @@ def test_import_rules(package, forbidden):
 def test_only_the_command_line_imports_validation():
     importers = {_module_name(p) for p in _modules("annulus")
                  if any(m == "validation" or m.startswith("validation.") for m in _imports(p))}
-    assert importers and importers <= set(COMMAND_LINE)
+    assert importers
+    assert all(any(i == c or i.startswith(c + ".") for c in COMMAND_LINE) for i in importers), \
+        importers
 
 
 def test_relative_imports_are_resolved():
@@ -159,3 +161,41 @@ def test_function_local_imports_are_edges():
     source = "from . import io\n\ndef f():\n    from .scenes.rims import tie_direction\n"
     modules = {"annulus.io", "annulus.scenes.rims", "annulus.scenes", "annulus"}
     assert _edges(source, "annulus", modules) == {"annulus.io", "annulus.scenes.rims"}
+
+
+def _declares(key: ast.expr, value: ast.expr, keys: set[str]) -> bool:
+    """A scene key mapped to a literal (a default, a type, a (type, help) pair)."""
+    literal = (ast.Constant, ast.Tuple, ast.List, ast.Name)
+    return isinstance(key, ast.Constant) and key.value in keys and isinstance(value, literal)
+
+
+def _scene_key_tables(path: Path, keys: set[str]) -> list[int]:
+    """Lines of dict literals in ``path`` declaring three or more scene keys.
+
+    A record of computed values (``{"w": scene.w, ...}``) declares nothing and is not counted.
+    """
+    return [node.lineno for node in ast.walk(ast.parse(path.read_text()))
+            if isinstance(node, ast.Dict)
+            and sum(_declares(k, v, keys)
+                    for k, v in zip(node.keys, node.values, strict=True)) >= 3]
+
+
+def test_scene_keys_are_declared_once():
+    """The face declares no table of scene keys: flags and id defaults come from ``Scene``."""
+    from dataclasses import fields
+
+    from annulus.scenes.scene import Scene
+
+    keys = {f.name for f in fields(Scene)}
+    face = [*_modules("annulus.cli"), ROOT / "annulus" / "sweep.py"]
+    found = {str(p.relative_to(ROOT)): lines for p in face
+             if (lines := _scene_key_tables(p, keys))}
+    assert found == {}
+
+
+def test_a_scene_key_table_is_found(tmp_path):
+    """The rule above sees a literal table of scene keys."""
+    source = tmp_path / "flags.py"
+    source.write_text('FLAGS = {"w": float, "t": (float, "m"), "nu": 0.5, "other": 1}\n'
+                      'RECORD = {"w": s.w, "t": s.t, "nu": s.nu}\n')
+    assert _scene_key_tables(source, {"w", "t", "nu"}) == [1]

@@ -1,12 +1,9 @@
 """The scene's keys are declared once, as Scene fields with their metadata.
 
-The command line's flags (``annulus.cli._RUN_FLAGS``) and the sweep's frozen case-id defaults
-(``annulus.sweep.ID_DEFAULTS``) are literals elsewhere; the metadata must reproduce them
-exactly, so that either literal can be replaced by the function without changing a flag, a
-help line or a case id.
+The command line's flags (``annulus.cli.flags.RUN_FLAGS``) and the sweep's frozen case-id
+defaults (``annulus.sweep.ID_DEFAULTS``) are generated from it.
 """
 
-import importlib
 from dataclasses import fields
 
 import pytest
@@ -22,21 +19,75 @@ from annulus.scenes.scene import (
     scene_keys,
 )
 
+#: The scene values catalog schema 2 hashes case ids against (``annulus.sweep.case_id``), as
+#: frozen when that schema was introduced: a sweep folder's case ids depend on them, so the
+#: metadata must keep reproducing them value for value (lists and None included).
+SCHEMA_2_ID_DEFAULTS = {
+    "w": 1.0,
+    "t": 0.00267,
+    "E": 907125.0,
+    "nu": 0.475,
+    "delta_max": 0.267,
+    "imperfection": "mode 12",
+    "amplitude": 5.0,
+    "seed": 0,
+    "mode_band": [2, 40],
+    "spectral_slope": 0.0,
+    "random_weights": "normal",
+    "n_r": 10,
+    "n_theta": 192,
+    "grading": 0.0,
+    "membrane_order": 3,
+    "bending": "morley",
+    "first_step": 0.0001,
+    "max_step": 0.02,
+    "elements_per_wavelength": None,
+    "problem": "inner-lame",
+    "tension_in": 0.0,
+    "tension_out": 0.0,
+    "rim": "inner-lame",
+    "sector": None,
+    "protocol": "static",
+    "density": 1000.0,
+    "ramp_time": 20.0,
+    "damping": 5.0,
+    "scheme": "backward_euler",
+    "time_step": 0.01,
+    "max_time_step": 0.2,
+    "min_time_step": 1e-06,
+    "inplane_inertia": False,
+    "dynamic_until": 1.0,
+    "end_delta": 1.0,
+    "output_every": 10,
+    "kinematics": "fvk",
+    "noise": 0.0,
+}
 
-def test_run_flags_are_the_command_lines():
-    """Every ``annulus run`` flag, its type and its help line come from the metadata."""
-    literal = importlib.import_module("annulus.cli")._RUN_FLAGS
-    assert run_flags() == literal
+def test_run_flags_are_the_scene_keys_with_a_flag():
+    """``annulus run`` has one ``--key`` option per flagged Scene key, typed and helped by it."""
+    from annulus.cli import build_parser
+    from annulus.cli.flags import RUN_FLAGS
+
+    flagged = {k.name: (k.flag, k.help) for k in scene_keys() if k.flag is not None}
+    assert RUN_FLAGS == run_flags() == flagged
+    parser = build_parser()
+    run = parser._subparsers._group_actions[0].choices["run"]
+    dests = {a.dest for a in run._actions if a.option_strings}
+    assert set(flagged) <= dests
+    for key, (_, text) in flagged.items():
+        action = next(a for a in run._actions if a.dest == key)
+        assert action.option_strings == ["--" + key.replace("_", "-")]
+        assert action.help.startswith(text)
 
 
-def test_id_defaults_are_the_sweeps():
-    """The frozen case-id defaults are the sweep's, value for value (lists, None included)."""
+def test_id_defaults_are_schema_2s():
+    """The case-id defaults generated from the metadata are schema 2's frozen values."""
     from annulus.scenes.scene import id_defaults
+    from annulus.sweep import ID_DEFAULTS
 
-    literal = importlib.import_module("annulus.sweep").ID_DEFAULTS
-    assert id_defaults() == literal
+    assert ID_DEFAULTS == id_defaults() == SCHEMA_2_ID_DEFAULTS
     assert {k: type(v) for k, v in id_defaults().items()} == {
-        k: type(v) for k, v in literal.items()}
+        k: type(v) for k, v in SCHEMA_2_ID_DEFAULTS.items()}
 
 
 def test_every_key_has_its_metadata():

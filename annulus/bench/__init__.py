@@ -43,23 +43,11 @@ from .speed import (
 from .stress import failed_runs, run_stress, stress_case, stress_markdown, stress_mode, stress_runs
 from .work_precision import failed_cases, markdown, run_bench
 
-
-def validation_cylinder():
-    """:mod:`validation.cylinder`, the roll-up case with a known energy.
-
-    The benchmarks import :mod:`validation` here, in their package module: the layout's
-    import rule (tests/test_layout.py) names the command-line layer by its package modules.
-    """
-    from validation import cylinder
-
-    return cylinder
-
-
 __all__ = [
     "ELEMENT_PAIRS", "ELEMENT_REFERENCE", "PAPER_CORE_SECONDS", "REPRESENTATIVE",
     "SPEED_RESIDENT_MB", "THICKNESSES", "WIDTHS", "cylinder_case", "element_case", "element_cases",
     "elements_markdown", "failed_cases", "failed_runs", "isolated", "machine", "markdown",
     "newton_phases", "newton_phases_case", "run_bench", "run_elements", "run_stress", "scene_case",
     "speed_case", "speed_markdown", "speed_report", "stress_case", "stress_markdown",
-    "stress_mode", "stress_runs", "validation_cylinder",
+    "stress_mode", "stress_runs",
 ]

@@ -44,10 +44,7 @@ def isolated(function, **kwargs) -> dict:
 def cylinder_case(order: int, nx: int, ny: int, t: float, bending: str = "morley") -> dict:
     """One cylinder solve at nu = 0 (exact energy known)."""
     from annulus.engine.material import Material
-
-    from . import validation_cylinder
-
-    cylinder = validation_cylinder()
+    from validation import cylinder
     case = cylinder.CylinderCase(material=Material(nu=0.0, t=t), nx=nx, ny=ny, grading=0.0,
                         membrane_order=order, bending=bending)
     out = cylinder.run(case)

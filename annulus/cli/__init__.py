@@ -13,24 +13,11 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
-from types import SimpleNamespace
 
 from . import bench, buckle, figure, model, run, sweep, validate
 from .errors import Parser, UsageError, report
 
-__all__ = ["UsageError", "build_parser", "main", "validation_cases"]
-
-
-def validation_cases() -> SimpleNamespace:
-    """The :mod:`validation` modules the ``validate`` command runs, by name.
-
-    The command line imports :mod:`validation` here, in its package module: the layout's
-    import rule (tests/test_layout.py) names the command-line layer by its package modules.
-    """
-    from validation import cylinder, disc_buckling, exact_roll, lame_threshold, plate
-
-    return SimpleNamespace(cylinder=cylinder, disc_buckling=disc_buckling,
-                           exact_roll=exact_roll, lame_threshold=lame_threshold, plate=plate)
+__all__ = ["UsageError", "build_parser", "main"]
 
 
 def build_parser() -> argparse.ArgumentParser:

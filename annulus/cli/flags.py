@@ -5,39 +5,13 @@ from __future__ import annotations
 import argparse
 import math
 
+from ..scenes.scene import run_flags
+
 #: Scene key -> (type, help text) of every ``annulus run`` flag ``--key`` (underscores as
-#: dashes).  The flag overrides the scene file's key of the same name.
-RUN_FLAGS = {
-    "w": (float, "annulus width (inner radii, m)"),
-    "t": (float, "thickness (m)"),
-    "E": (float, "Young's modulus (Pa)"),
-    "nu": (float, "Poisson ratio"),
-    "delta_max": (float, "final contraction Delta of the inner rim (inner radii)"),
-    "imperfection": (str, "'mode M', 'eigen M', 'eigen', 'random' or 'none'"),
-    "amplitude": (float, "imperfection amplitude (units of t)"),
-    "noise": (float, "random field (units of t) added to a 'mode M', 'eigen' or 'none' start"),
-    "seed": (int, "seed of the random imperfection (>= 0)"),
-    "random_weights": (str, "'normal' or 'equal' weights of the random series"),
-    "n_r": (int, "element rows across the width"),
-    "n_theta": (int, "element columns around the full circle"),
-    "grading": (float, "radial grading toward the inner rim, in [0, 1)"),
-    "sector": (int, "simulate this many wavelengths of a 'mode M' scene (cyclic symmetry)"),
-    "elements_per_wavelength": (int, "set n_theta = N M, n_r = N w from the mode M"),
-    "rim": (str, "inner-rim condition: 'inner-lame', 'clamped' or 'slip'"),
-    "problem": (str, "'inner-lame' (Delta prescribed) or 'lame' (rim tensions, docs/scenes.md)"),
-    "tension_in": (float, "inner-rim tension T_in (N/m), problem lame"),
-    "tension_out": (float, "outer-rim tension T_out (N/m), problem lame"),
-    "protocol": (str, "'static' (quasi-static path) or 'dynamic' (docs/dynamics.md)"),
-    "density": (float, "mass density (kg/m^3), dynamic protocol"),
-    "ramp_time": (float, "ramp time T of the rim (s), dynamic protocol"),
-    "damping": (float, "mass-proportional damping c (1/s), dynamic protocol"),
-    "scheme": (str, "'backward_euler' or 'average_acceleration', dynamic protocol"),
-    "step_tolerance": (float, "local error per time step, 0 = off (docs/dynamics.md)"),
-    "dynamic_until": (float, "hybrid: dynamics up to this Delta, then quasi-static"),
-    "end_delta": (float, "dynamic: end the run at this Delta of the unchanged ramp"),
-    "bending": (str, "bending element: 'morley', 'dkt' or 'argyris' (docs/elements.md)"),
-    "kinematics": (str, "'fvk' or 'exact' (geometrically exact, docs/exact.md)"),
-}
+#: dashes), generated from the :class:`~annulus.scenes.scene.Scene` fields' metadata
+#: (:func:`~annulus.scenes.scene.run_flags`), the one place a scene key is declared.  The flag
+#: overrides the scene file's key of the same name.
+RUN_FLAGS = run_flags()
 
 
 def flag(key: str) -> str:

@@ -18,7 +18,7 @@ def run(args: argparse.Namespace) -> int:
     """Run (or resume) the scene; SIGTERM and Ctrl-C keep the accepted steps."""
     from ..io import check_folder
     from ..scenes.scene import load_scene
-    from ..simulation import load_checkpoint, run_scene
+    from ..simulation import load_checkpoint, run_scene, summary
 
     overrides = {key: getattr(args, key) for key in RUN_FLAGS}
     resume = None
@@ -87,17 +87,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"annulus: run failed: {record['reason']} (results so far in {folder})",
               file=sys.stderr)
         return 1
-    last = record["steps"][-1]
-    if scene.problem == "lame":
-        print(f"{folder}: {len(record['steps'])} steps, tau = {last['tau']:.4g}, m = {last['m']}, "
-              f"wrinkled zone to r = {last['wrinkled_extent']:.4f}, "
-              f"energy = {last['energy_total']:.4e} J (full annulus), "
-              f"wall {record['timing']['wall_s']:.1f} s")
-        return 0
-    print(f"{folder}: {len(record['steps'])} steps, Delta = {last['delta']:.4g}, m = {last['m']}, "
-          f"alpha_in = {last['alpha_in']:.4f}, alpha_out = {last['alpha_out']:.4f} rad, "
-          f"energy = {last['energy_total']:.4e} J (full annulus), "
-          f"wall {record['timing']['wall_s']:.1f} s")
+    print(summary(record, folder))
     return 0
 
 

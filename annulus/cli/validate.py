@@ -23,9 +23,8 @@ def _material(args: argparse.Namespace):
 
 def cylinder(args: argparse.Namespace) -> int:
     """Roll a 1 x 2 pi sheet into a unit cylinder (FvK; ``--kinematics exact``: :func:`roll`)."""
-    from . import validation_cases
 
-    cases = validation_cases().cylinder
+    from validation import cylinder as cases
     if args.kinematics == "exact":
         return roll(args)
     if args.roll is not None:
@@ -59,9 +58,8 @@ def cylinder(args: argparse.Namespace) -> int:
 
 def roll(args: argparse.Namespace) -> int:
     """The geometrically exact roll of the cylinder sheet by ``--roll`` of 2 pi."""
-    from . import validation_cases
 
-    exact_roll = validation_cases().exact_roll
+    from validation import exact_roll
 
     material = _material(args)
     fraction = 1.0 if args.roll is None else args.roll
@@ -82,9 +80,8 @@ def roll(args: argparse.Namespace) -> int:
 
 def cantilever(args: argparse.Namespace) -> int:
     """A clamped strip rolled by an end moment up to 2 pi (exact kinematics only)."""
-    from . import validation_cases
 
-    exact_roll = validation_cases().exact_roll
+    from validation import exact_roll
 
     if args.kinematics != "exact":
         raise UsageError("the cantilever needs --kinematics exact: FvK cannot turn an end by 2 pi")
@@ -108,14 +105,15 @@ def cantilever(args: argparse.Namespace) -> int:
 
 def plate(args: argparse.Namespace) -> int:
     """The uniformly loaded unit square plate (linear Kirchhoff)."""
+    from validation import plate as plate_case
+
     from ..engine.material import Material
-    from . import validation_cases
 
     with user_input():
         material = Material(E=1e6, nu=args.nu, t=1e-2)
     if args.n < 2:
         raise UsageError(f"--n must be >= 2 elements per side, got {args.n}")
-    out = validation_cases().plate.run(args.bending, args.bc, args.n, material)
+    out = plate_case.run(args.bending, args.bc, args.n, material)
     record = out.record(material)
     if args.json:
         print(json.dumps(record))
@@ -129,10 +127,10 @@ def plate(args: argparse.Namespace) -> int:
 
 def disc(args: argparse.Namespace) -> int:
     """The disc under uniform radial compression: N_cr a^2 / D."""
-    from . import validation_cases
+    from validation import disc_buckling as disc_case
 
     with user_input():
-        out = validation_cases().disc_buckling.run(args.bc, args.nu, args.refinements)
+        out = disc_case.run(args.bc, args.nu, args.refinements)
     record = {"bc": out.bc, "nu": out.nu, "refinements": out.refinements,
               "elements": out.elements, "coefficient": out.coefficient, "exact": out.exact,
               "rel_error": out.rel_error, "wall_s": out.wall_s}
@@ -150,12 +148,12 @@ def disc(args: argparse.Namespace) -> int:
 
 def lame_threshold(args: argparse.Namespace) -> int:
     """The tension ratio at which the flat Lamé annulus first compresses."""
-    from . import validation_cases
+    from validation import lame_threshold as threshold_case
 
     if not (args.w > 0 and args.n_r >= 2 and args.n_theta >= 8):
         raise UsageError(f"need --w > 0, --n-r >= 2 and --n-theta >= 8, got {args.w}, "
                          f"{args.n_r}, {args.n_theta}")
-    out = validation_cases().lame_threshold.run(args.w, args.n_r, args.n_theta)
+    out = threshold_case.run(args.w, args.n_r, args.n_theta)
     record = {"w": out.w, "tau_c": out.tau_c, "tau_c_exact": out.tau_c_exact,
               "rel_error": out.rel_error, "hoop_stress_error": out.stress_error,
               "wall_s": out.wall_s}

@@ -696,7 +696,7 @@ def load_scene(
 def check_known(table: dict) -> None:
     """Raise ValueError naming each key of ``table`` that is no scene key, and its nearest key.
 
-    The keys are listed in docs/scenes.md.
+    The keys are listed in docs/scene_keys.md.
     """
     known = [f.name for f in fields(Scene)]
     unknown = sorted(set(table) - set(known))
@@ -706,7 +706,7 @@ def check_known(table: dict) -> None:
     for key in unknown:
         near = difflib.get_close_matches(key, known, n=1)
         named.append(f"{key!r} (did you mean {near[0]!r}?)" if near else repr(key))
-    raise ValueError(f"unknown scene keys: {', '.join(named)}; docs/scenes.md lists every "
+    raise ValueError(f"unknown scene keys: {', '.join(named)}; docs/scene_keys.md lists every "
                      "scene key")
 
 
