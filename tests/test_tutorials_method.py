@@ -1,0 +1,80 @@
+"""The method tutorials (docs/tutorials/01-04) run, and what their text states holds.
+
+Each test imports one tutorial (which must print nothing: the work lives in functions)
+and calls its functions at the tutorial's own sizes or smaller.
+"""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+TUTORIALS = Path(__file__).resolve().parents[1] / "docs" / "tutorials"
+
+
+def _load(name, capsys):
+    spec = importlib.util.spec_from_file_location(f"tutorial_{name}", TUTORIALS / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    assert capsys.readouterr().out == ""  # importing has no side effects
+    return module
+
+
+def test_kirchhoff_plate_converges_at_second_order(capsys):
+    """Morley centre deflections of the square plate converge at order 2 to the series values.
+
+    References: Navier's series (Timoshenko & Woinowsky-Krieger 1959, §30, Eq. 137,
+    Table 8: 0.00406) and the edge-moment superposition of §44 (Table 35: 0.00126;
+    0.00126532 to six digits), as computed by ``validation.plate``.  The rate window
+    1.8-2.2 is the proven order 2 of the Morley deflection with a margin of three times
+    the largest measured pre-asymptotic deviation from n = 8 on (0.06, clamped 8 -> 16);
+    the caps at n = 32 are the tutorial's stated 2.5 % and 0.5 % (measured 2.10 % and
+    0.46 %, as in docs/elements.md).
+    """
+    plate = _load("01_kirchhoff_plate", capsys)
+    from validation.plate import navier_coefficient
+
+    # The series on the page is the validation's, and matches the book's table.
+    assert plate.navier_coefficient() == pytest.approx(navier_coefficient(), rel=1e-14)
+    assert plate.reference("simple") == pytest.approx(0.00406, abs=5e-6)
+    # 0.00126532: Taylor & Govindjee, Commun. Numer. Meth. Eng. 20 (2004) 757 (six digits).
+    assert plate.reference("clamped") == pytest.approx(0.00126532, rel=1e-5)
+    # The form on the page is the engine's: a sum of ~20 products per entry, a few eps.
+    assert plate.engine_form_difference(4) < 1e-14
+    study = plate.convergence((8, 16, 32))
+    for bc, cap in (("clamped", 0.025), ("simple", 0.005)):
+        rates, errors = study[bc]["rate"], study[bc]["error"]
+        assert np.all((rates > 1.8) & (rates < 2.2)), (bc, rates)
+        assert np.all(errors > 0.0), (bc, errors)  # too soft, as the text says
+        assert errors[-1] < cap, (bc, errors)
+    figure = plate.convergence_figure(study)
+    assert len(figure.axes[0].lines) == 3
+
+
+def test_fvk_forms_taylor_rates(capsys):
+    """The hand-assembled residual and tangent are the energy's derivatives (Taylor order 2).
+
+    Dropping the geometric stiffness ``stress_tangent`` leaves a first-order tangent
+    remainder.  Windows: order 2 +- 0.1 and order 1 +- 0.1 over the decades from e = 1e-2
+    to 1e-4 (the remainder is e^2 (C2 + O(e)), resp. e (C1 + O(e)); measured within 0.05
+    of 2 and 1 there, round-off reached only below e = 1e-8).  The page's assembly agrees
+    with the engine's forms and kernel to round-off: each entry is a sum of a few hundred
+    quadrature terms, so 1e-13 of the largest entry is a generous multiple of eps.
+    """
+    tutorial = _load("02_fvk_forms", capsys)
+    for name, value in tutorial.agreement(2).items():
+        assert value < 1e-13, (name, value)
+    steps = np.array([1e-2, 1e-3, 1e-4])
+    results = {}
+    for order in (1, 3):
+        full = results[order, True] = tutorial.taylor(order, True, steps, n=3)
+        assert np.all(np.abs(full["order_E"] - 2.0) < 0.1), full["order_E"]
+        assert np.all(np.abs(full["order_R"] - 2.0) < 0.1), full["order_R"]
+        dropped = results[order, False] = tutorial.taylor(order, False, steps, n=3)
+        assert np.all(np.abs(dropped["order_R"] - 1.0) < 0.1), dropped["order_R"]
+        assert np.allclose(dropped["r_E"], full["r_E"])  # the energy check does not see K
+    figure = tutorial.taylor_figure(results)
+    assert len(figure.axes[0].lines) == 5
