@@ -78,3 +78,50 @@ def test_fvk_forms_taylor_rates(capsys):
         assert np.allclose(dropped["r_E"], full["r_E"])  # the energy check does not see K
     figure = tutorial.taylor_figure(results)
     assert len(figure.axes[0].lines) == 5
+
+
+def test_cylinder_newton_constraints_locking_and_certificate(capsys):
+    """Plain Newton fails, predictor + minimize roll the exact cylinder, P2 locks, P3 does not.
+
+    References: the zero-strain parabolic cylinder (energy B kappa^2 L b / 2, exact in
+    P3 + Morley, validation/cylinder.py); Euler's clamped-clamped load 4 pi^2 B / L^2 and
+    the inextensible post-buckling shortening pi^2 A^2 / (4 L) of w = A (1 - cos)/2.
+    Tolerances: 1e-10 relative is minimize's energy_tol (the convergence test itself);
+    the P2 h-ratio window 2^(4 +- 0.2) is the (h^2 kappa / t)^2 law's order 4 with the
+    same margin as the plate rates, measured 16.4; the t-ratio (t1/t2)^2 = 100 +- 5 %,
+    measured 100.0; the amplitude window 5 % covers the discrete threshold's bracket
+    [0.97, 1.03] delta_c (3 % in delta - delta_c at 1.5 delta_c gives 3 % in A^2 and
+    1.5 % in A) with margin, measured 1.4 %.
+    """
+    tutorial = _load("03_cylinder_newton", capsys)
+    problem = tutorial.sheet()
+    constraint = tutorial.cylinder_constraint(problem.space, 1.0)
+    U = 0.5 * tutorial.MATERIAL.B * tutorial.LENGTH
+    history = tutorial.plain_newton(problem, constraint, np.zeros(problem.space.size))
+    assert all(energy > 1e9 * U for energy, _ in history)  # plain Newton wanders
+    assert any(negative > 0 for _, negative in history)
+    guess, result = tutorial.roll(problem)
+    assert abs(problem.energy(guess) / U - 1.0) < 1e-10
+    assert result.converged and result.iterations == 1 and result.negative_eigenvalues == 0
+    assert abs(result.energy / U - 1.0) < 1e-10
+
+    delta_c = tutorial.euler_delta()
+    assert delta_c == pytest.approx(np.pi**2 * tutorial.MATERIAL.t**2 / (3 * tutorial.LENGTH))
+    counts = []
+    for ratio in (0.97, 1.03, 2.0, 3.0):
+        stationarity, negative = tutorial.inertia(ratio * delta_c)
+        assert stationarity < 1e-10  # stationary by minimize's own test
+        counts.append(negative)
+    assert counts == [0, 1, 1, 2]
+    flat_energy, buckled, amplitude = tutorial.buckle(1.5)
+    assert buckled.converged and buckled.saddles >= 1 and buckled.negative_eigenvalues == 0
+    assert buckled.energy < flat_energy
+    assert amplitude == pytest.approx(tutorial.inextensible_amplitude(1.5), rel=0.05)
+
+    rows = tutorial.locking(meshes=((4, 2), (8, 4)))
+    error = {(r["order"], r["t"], r["nx"]): r["rel_error"] for r in rows}
+    assert all(abs(error[3, t, nx]) < 1e-10 for t in (1e-3, 1e-4) for nx in (4, 8))
+    for t in (1e-3, 1e-4):
+        assert 2**3.8 < error[2, t, 4] / error[2, t, 8] < 2**4.2
+    for nx in (4, 8):
+        assert error[2, 1e-4, nx] / error[2, 1e-3, nx] == pytest.approx(100.0, rel=0.05)
