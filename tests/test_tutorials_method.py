@@ -125,3 +125,61 @@ def test_cylinder_newton_constraints_locking_and_certificate(capsys):
         assert 2**3.8 < error[2, t, 4] / error[2, t, 8] < 2**4.2
     for nx in (4, 8):
         assert error[2, 1e-4, nx] / error[2, 1e-3, nx] == pytest.approx(100.0, rel=0.05)
+
+
+def test_buckling_thresholds_tilt_inertia_and_disc(capsys):
+    """Delta_c(m) rises from m = 2, the tilt is critical at 0, the disc meets the Bessel roots.
+
+    The full-annulus tangent's inertia at the flat state changes at the strip's thresholds.
+
+    References: the Lamé closed form (buckling.lame_closed_form), the tilt's closed form
+    (buckling.tilt_curvature), the Bessel-root coefficients j_{1,1}^2 and the root of
+    x J0 = (1 - nu) J1 (validation/disc_buckling.py; Timoshenko & Gere §9.2: 4.20), and
+    lambda(2) = 2.24 at w = 1, nu = 0.475 (docs/wavenumber.md, which tests/test_buckling.py
+    checks against an independent radial Galerkin solution to 0.6 %).  Tolerances: the
+    tutorial's one-digit statements (1 %, 5e-4, 1.7e-4, 2.6e-4 read as their rounding
+    intervals); ARPACK against dense eigh to 1e-8 and the tilt to 5e-4, as
+    tests/test_buckling.py derives them; the disc rate window 2 +- 0.2 is the Morley order
+    with ten times the measured deviation (0.02) from refinement 3 on.
+    """
+    tutorial = _load("04_buckling", capsys)
+    p = tutorial.prestress(8, 64)
+    scale = np.abs(p["exact_tt"]).max()
+    difference = np.abs(p["N_tt"] - p["exact_tt"]) / scale
+    inside = (p["r"] > 1.2) & (p["r"] < 1.8)
+    assert 0.005 <= difference.max() < 0.015
+    assert p["r"][np.argmax(difference)] > 1.9  # at the outer rim
+    assert difference[inside].max() < 5.5e-4
+    dense, arpack = tutorial.pencil_by_hand(2)
+    assert dense[1] == pytest.approx(dense[0], rel=1e-10)  # phi and i phi
+    assert arpack == pytest.approx(dense[0], rel=1e-8)
+
+    curve = tutorial.critical_curve(range(2, 9))
+    assert np.all(np.diff(curve["lambda"]) > 0.0)
+    assert abs(curve["lambda"][0] - 2.24) < 0.005
+    high = tutorial.critical_curve(range(30, 31))
+    assert 1.0 < high["lambda"][0] / high["asymptote"][0] < 1.015  # "within about 1 %"
+    thin = tutorial.Material(t=tutorial.MATERIAL.t / 2)
+    thin = tutorial.critical_curve(range(5, 6), material=thin)
+    assert thin["delta_c"][0] / curve["delta_c"][3] == pytest.approx(0.25, rel=1e-9)
+
+    tilt = tutorial.tilt()
+    assert abs(tilt.bending) < 1e-8 * tutorial.MATERIAL.B
+    assert tilt.geometric < 0.0 and tilt.delta_c == 0.0
+    assert tilt.geometric == pytest.approx(tilt.closed_form, rel=5e-4)
+    d2, d3, d4 = tutorial.thresholds((2, 3, 4))
+    counts = tutorial.flat_inertia([0.5 * d2, 0.999 * d2, 1.001 * d2, 0.999 * d3, 1.001 * d3,
+                                    1.001 * d4])
+    assert counts == [2, 2, 4, 4, 6, 8]
+
+    from validation import disc_buckling
+
+    study = tutorial.disc_study((3, 4, 5))
+    for bc, sign in (("clamped", -1.0), ("simple", 1.0)):
+        rates, errors = study[bc]["rate"], study[bc]["error"]
+        assert np.all((rates > 1.8) & (rates < 2.2)), (bc, rates)
+        assert np.all(np.sign(errors) == sign), (bc, errors)
+    assert 1.65e-4 <= -study["clamped"]["error"][-1] < 1.75e-4
+    assert 2.55e-4 <= study["simple"]["error"][-1] < 2.65e-4
+    page = tutorial.disc_coefficient("simple", 3)
+    assert page == pytest.approx(disc_buckling.run("simple", 0.3, 3).coefficient, rel=1e-10)

@@ -289,7 +289,7 @@ if __name__ == "__main__":
 #
 # ## Read next
 #
-# - [The FvK energy as scikit-fem forms](02_fvk_forms.py): the membrane joins the bending
+# - [The FvK energy as scikit-fem forms](../02_fvk_forms/): the membrane joins the bending
 #   form, and the tangent is checked by a Taylor test.
-# - [Theory](../theory.md), §2 "Discretization", and
-#   [Bending elements](../elements.md) for Morley against DKT and Argyris.
+# - [Theory, §2 "Discretization"](../../theory/#2-discretization), and
+#   [Bending elements](../../elements/) for Morley against DKT and Argyris.

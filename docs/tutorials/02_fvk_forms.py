@@ -308,8 +308,8 @@ if __name__ == "__main__":
 #
 # ## Read next
 #
-# - [Constraints, Newton and the rolled cylinder](03_cylinder_newton.py): boundary
+# - [Constraints, Newton and the rolled cylinder](../03_cylinder_newton/): boundary
 #   conditions as affine constraints, the trust-region Newton solver, and the inertia
 #   certificate of a minimum.
-# - [Theory](../theory.md), §1 (first and second variation) and §2 (discretization,
+# - [Theory](../../theory/), §1 (first and second variation) and §2 (discretization,
 #   membrane locking).

@@ -380,7 +380,7 @@ if __name__ == "__main__":
 #
 # ## Read next
 #
-# - [Buckling of the flat annulus](04_buckling.py): the same negative eigenvalues, on the
+# - [Buckling of the flat annulus](../04_buckling/): the same negative eigenvalues, on the
 #   contracted annulus, one wavenumber at a time.
-# - [Theory](../theory.md), §3 (the minimizer) and §4–5 (constraints, load stepping);
-#   [Validation](../validation.md) for the cylinder's work-precision study.
+# - [Theory](../../theory/), §3 (the minimizer) and §4–5 (constraints, load stepping);
+#   [Validation](../../validation/) for the cylinder's work-precision study.
