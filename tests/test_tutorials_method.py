@@ -108,7 +108,7 @@ def test_cylinder_newton_constraints_locking_and_certificate(capsys):
     delta_c = tutorial.euler_delta()
     assert delta_c == pytest.approx(np.pi**2 * tutorial.MATERIAL.t**2 / (3 * tutorial.LENGTH))
     counts = []
-    for ratio in (0.97, 1.03, 2.0, 3.0):
+    for ratio in (0.97, 1.03, 2.0, 2.06):
         stationarity, negative = tutorial.inertia(ratio * delta_c)
         assert stationarity < 1e-10  # stationary by minimize's own test
         counts.append(negative)

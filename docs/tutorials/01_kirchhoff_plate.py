@@ -204,8 +204,9 @@ if __name__ == "__main__":
 # ## Convergence
 #
 # The Morley element is non-conforming of degree 2; for a smooth solution its deflection
-# error is $O(h^2)$ (Ciarlet §6.2; Lascaux & Lesaint 1975), so halving $h$ divides the
-# error by about four. The study solves both plates on $n = 4, 8, 16, 32$ and fits the
+# error is $O(h^2)$ (Lascaux & Lesaint, "Some nonconforming finite elements for the plate
+# bending problem", *RAIRO Anal. Numér.* 9, 1975), so halving $h$ divides the error by
+# about four. The study solves both plates on $n = 4, 8, 16, 32$ and fits the
 # observed order $\log_2(e_n / e_{2n})$ of each halving.
 
 
@@ -253,9 +254,8 @@ if __name__ == "__main__":
 # %% [markdown]
 # Both errors are positive (the non-conforming element is too soft here) and fall at
 # order 2: at $n = 32$ the clamped plate is 2.1 % off and the simply supported one
-# 0.46 %, the observed orders lie between 1.9 and 2.05. The clamped error constant is
-# larger: the clamped solution's curvature changes sign near the edges, which a
-# piecewise-constant Hessian resolves worse. `docs/elements.md` has the same table for
+# 0.46 %; the observed orders are 1.94–2.00 from $n = 8$ on (1.86 for the clamped
+# plate's first halving, still pre-asymptotic). `docs/elements.md` has the same table for
 # DKT (about ten times smaller errors) and Argyris (exact to the series' accuracy).
 #
 # ## Exercises

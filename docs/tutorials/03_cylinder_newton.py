@@ -240,7 +240,7 @@ def inertia(delta: float, **mesh) -> tuple[float, int]:
 
 if __name__ == "__main__":
     print(f"delta_c = {euler_delta():.4e} m")
-    for ratio in (0.9, 0.97, 1.03, 1.1, 2.0, 3.0):
+    for ratio in (0.9, 0.97, 1.03, 1.1, 2.0, 2.06):
         stationarity, negative = inertia(ratio * euler_delta())
         print(f"delta = {ratio:4.2f} delta_c: rho^2 / E = {stationarity:.1e}, "
               f"negative eigenvalues {negative}")
@@ -250,8 +250,9 @@ if __name__ == "__main__":
 # `minimize`'s tolerance $10^{-10}$), but
 # between $0.97\,\delta_c$ and $1.03\,\delta_c$ its tangent acquires a negative
 # eigenvalue: the discrete Euler load is within 3 % of the exact one on 16 elements along
-# the strip. A second one appears past the second clamped–clamped mode (at
-# $8.18\pi^2 B/L^2 \approx 2.05\,\delta_c$). Started on the flat saddle at
+# the strip. A second one appears near the second clamped–clamped mode
+# ($8.18\pi^2 B/L^2 \approx 2.05\,\delta_c$; between $2.00$ and $2.06\,\delta_c$ here, the
+# mesh being slightly soft again). Started on the flat saddle at
 # $1.5\,\delta_c$, `minimize` detects the saddle, leaves it along negative curvature, and
 # stops at a buckled state with no negative eigenvalue:
 

@@ -406,6 +406,6 @@ if __name__ == "__main__":
 #
 # - [Wavenumber selection](../../wavenumber/): the whole $\Delta_c(m)$ study, the tilt, the
 #   eigenmode imperfections and what the dynamic protocol selects.
-# - [Theory](../../theory/#1-the-foppl-von-karman-energy) for the tangent's terms;
+# - [Theory](../../theory/#1-the-fopplvon-karman-energy) for the tangent's terms;
 #   [The inner-Lamé contraction](../../inner_lame/) for the runs past the threshold.
 # - Back to the start: [A Kirchhoff plate with Morley elements](../01_kirchhoff_plate/).
