@@ -267,8 +267,8 @@ if __name__ == "__main__":
 # %% [markdown]
 # ## What the geometric stiffness is for
 #
-# The order-1 curve is what "converges, only slowly" looks like in a Newton solver:
-# with a tangent off by $K_N$, Newton's error contracts only linearly, by a factor of
+# The order-1 curve is what a Newton solver with this tangent runs into: off by $K_N$,
+# Newton's error contracts only linearly, by a factor of
 # about $\|K^{-1} K_N\|$ per iteration, instead of squaring. Worse, $K_N$ is the term
 # that carries the sign of the stress. Without it the tangent of a compressed flat sheet
 # is positive definite at every load — the stiffness $K_\text{bending}$ alone — so the
