@@ -2,9 +2,9 @@
 # # Buckling of the flat annulus
 #
 # Draw the inner rim of a flat annulus ($1 \le r \le R = 1 + w$) onto a cylinder of
-# radius $1 - \Delta$. The sheet first stays flat, in the plane-stress Lamé state: radial
+# radius $1 - \Delta$. Kept flat, the sheet carries the plane-stress Lamé state: radial
 # tension, hoop compression. The hoop compression makes the geometric stiffness of
-# tutorial 2 negative, and at some contraction the flat state stops being a minimum. This
+# tutorial 2 negative, and at some contraction each deflection mode turns unstable. This
 # tutorial computes that threshold $\Delta_c(m)$ for each azimuthal wavenumber $m$ with
 # the engine's `annulus.scenes.buckling`, shows why the flat state is left first through
 # the rigid tilt ($m = 1$) and then $m = 2$, and validates the eigenproblem on a disc
@@ -15,8 +15,8 @@
 #
 # ## The buckling pencil
 #
-# At $w = 0$ the coupling and slope blocks of the FvK tangent vanish (they are linear and
-# quadratic in $\nabla w$), so the tangent is block diagonal,
+# At zero deflection the coupling and slope blocks of the FvK tangent vanish (they are
+# linear and quadratic in $\nabla w$), so the tangent is block diagonal,
 #
 # $$
 # K = \begin{bmatrix} K_\text{membrane} & 0 \\ 0 & K_\text{bending} + K_N \end{bmatrix},
