@@ -125,6 +125,8 @@ def test_cylinder_newton_constraints_locking_and_certificate(capsys):
         assert 2**3.8 < error[2, t, 4] / error[2, t, 8] < 2**4.2
     for nx in (4, 8):
         assert error[2, 1e-4, nx] / error[2, 1e-3, nx] == pytest.approx(100.0, rel=0.05)
+    figure = tutorial.locking_figure(rows)
+    assert len(figure.axes[0].lines) == 5
 
 
 def test_buckling_thresholds_tilt_inertia_and_disc(capsys):
@@ -171,6 +173,9 @@ def test_buckling_thresholds_tilt_inertia_and_disc(capsys):
     counts = tutorial.flat_inertia([0.5 * d2, 0.999 * d2, 1.001 * d2, 0.999 * d3, 1.001 * d3,
                                     1.001 * d4])
     assert counts == [2, 2, 4, 4, 6, 8]
+    figure = tutorial.curve_figure(curve)
+    assert len(figure.axes) == 3
+    assert tutorial.prestress_figure(p).axes[0].get_xlabel() == "r"
 
     from validation import disc_buckling
 

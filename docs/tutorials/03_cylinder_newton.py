@@ -317,11 +317,35 @@ def locking(meshes=((4, 2), (8, 4), (16, 8)), thicknesses=(1e-3, 1e-4), orders=(
     return rows
 
 
+def locking_figure(rows: list[dict]):
+    """Log-log relative energy error against the element length ``h = L / nx``."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for order in sorted({r["order"] for r in rows}):
+        for t in sorted({r["t"] for r in rows}, reverse=True):
+            sel = [r for r in rows if r["order"] == order and r["t"] == t]
+            h = [LENGTH / r["nx"] for r in sel]
+            error = np.maximum([abs(r["rel_error"]) for r in sel], 1e-16)
+            ax.loglog(h, error, "o-" if t == 1e-3 else "s--", label=f"P{order}, t = {t:g}")
+    h = np.array([LENGTH / r["nx"] for r in rows if r["order"] == 2 and r["t"] == 1e-3])
+    first = next(abs(r["rel_error"]) for r in rows if r["order"] == 2 and r["t"] == 1e-3)
+    ax.loglog(h, first * (h / h[0]) ** 4, "k:", label=r"$\propto h^4$")
+    ax.set_xlabel("element length h (m)")
+    ax.set_ylabel("relative energy error")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
 if __name__ == "__main__":
+    rows = locking()
     print("order  t       mesh   rel. error  Newton iterations")
-    for row in locking():
+    for row in rows:
         print(f"P{row['order']}     {row['t']:.0e}  {row['nx']:2d}x{row['ny']:<2d}  "
               f"{row['rel_error']:10.3e}  {row['iterations']}")
+    figure = locking_figure(rows)
 
 # %% [markdown]
 # P3 is exact to round-off on every mesh, in one Newton iteration per step. P2 is off by

@@ -203,25 +203,27 @@ def critical_curve(modes=range(2, 31), elements_per_wavelength: int = 24,
 
 
 def curve_figure(curve: dict[str, np.ndarray]):
-    """``lambda(m)`` on log-log axes, with the asymptote, and two modes seen from above."""
+    """``lambda(m)`` on log-log axes with the asymptote; the first and eleventh mode from above."""
     import matplotlib.pyplot as plt
 
     fig = plt.figure(figsize=(11, 3.8))
     ax = fig.add_subplot(1, 3, 1)
     ax.loglog(curve["m"], curve["lambda"], "o", ms=3, label=r"$\lambda(m)$, FE")
     ax.loglog(curve["m"], curve["asymptote"], "k:", label="outer-rim Euler")
+    ax.set_xticks([2, 5, 10, 20, 30], ["2", "5", "10", "20", "30"])
+    ax.xaxis.set_minor_formatter(plt.NullFormatter())
     ax.set_xlabel("m")
     ax.set_ylabel(r"$\lambda = 12\,\Delta_c / t^2$")
     ax.legend()
-    for k, m in enumerate((2, 12)):
-        mode = next(x for x in curve["modes"] if x.m == m)
+    shown = (curve["modes"][0], curve["modes"][min(10, len(curve["modes"]) - 1)])
+    for k, mode in enumerate(shown):
         points, triangles, w = buckling.display_mesh(mode)
         view = fig.add_subplot(1, 3, 2 + k)
         view.tripcolor(points[0], points[1], triangles.T, w, cmap="coolwarm",
                        shading="gouraud")
         view.set_aspect("equal")
         view.set_axis_off()
-        view.set_title(f"mode m = {m}")
+        view.set_title(f"mode m = {mode.m}")
     fig.tight_layout()
     return fig
 
