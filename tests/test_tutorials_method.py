@@ -100,6 +100,7 @@ def test_cylinder_newton_constraints_locking_and_certificate(capsys):
     history = tutorial.plain_newton(problem, constraint, np.zeros(problem.space.size))
     assert all(energy > 1e9 * U for energy, _ in history)  # plain Newton wanders
     assert any(negative > 0 for _, negative in history)
+    assert not tutorial.minimize(problem, np.zeros(problem.space.size), constraint).converged
     guess, result = tutorial.roll(problem)
     assert abs(problem.energy(guess) / U - 1.0) < 1e-10
     assert result.converged and result.iterations == 1 and result.negative_eigenvalues == 0

@@ -155,7 +155,10 @@ if __name__ == "__main__":
 # **A globalized Newton method.** `minimize` is a trust-region Newton method: it accepts
 # a step only if the energy falls by a fair share of what the quadratic model promised,
 # uses the directions of negative curvature its factorization exposes, and relaxes the
-# membrane after every trial (`docs/theory.md` §3).
+# membrane after every trial (`docs/theory.md` §3). Its energy never rises, but it is no
+# substitute for a good start: from $x_0 = g$ it too ends its 30 iterations unconverged
+# (`minimize(problem, np.zeros(problem.space.size), constraint).converged` is `False`).
+# From the prediction it needs one.
 
 
 # %%
