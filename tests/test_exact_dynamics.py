@@ -13,10 +13,11 @@ import json
 
 import numpy as np
 import pytest
+from skfem import Basis, ElementTriArgyris
 
 from annulus.cli import main
 from annulus.engine.exact import ExactSpace
-from annulus.engine.inertia import mass_matrix
+from annulus.engine.inertia import ARGYRIS_DEGREE, mass_matrix
 from annulus.engine.material import Material
 from annulus.engine.mesh import rectangle
 from annulus.scenes import discretize
@@ -62,7 +63,15 @@ def test_mass_of_a_rigid_translation_is_rho_t_area():
         ones = space.interpolate(_field(component, lambda p: np.ones(p.shape[1]),
                                         lambda p: np.zeros((2, p.shape[1])),
                                         lambda p: np.zeros((2, 2, p.shape[1]))))
-        assert ones @ (M @ ones) == pytest.approx(RHO * material.t * area, rel=1e-12)
+        # x^T M x = rho t sum_q w_q u(q)^2: the basis reproduces u = 1 only to its own
+        # round-off delta (the local Argyris inverse, 1.6e-10 pointwise here), so the bound is
+        # 2 delta + delta^2 plus the round-off of the ~n = nnz(M) + quadrature-point sums.
+        u = Basis(space.mesh, ElementTriArgyris(), intorder=2 * ARGYRIS_DEGREE).interpolate(
+            space.scale * space.split(ones)[component]).value
+        delta = np.abs(u - 1.0).max()
+        n = M.nnz + u.size
+        bound = 2 * delta + delta**2 + 4 * n * np.finfo(float).eps
+        assert ones @ (M @ ones) == pytest.approx(RHO * material.t * area, rel=bound)
     massless = mass_matrix(space, material, RHO, inplane=False)
     assert massless[: 2 * space.n].nnz == 0  # no structural entries: relax stays E's
     assert abs(massless[2 * space.n:, 2 * space.n:] - M[2 * space.n:, 2 * space.n:]).max() == 0
@@ -76,9 +85,18 @@ def test_mass_acts_on_the_scaled_derivative_dofs():
     x = space.interpolate(_field(2, lambda p: p[0] * p[1], lambda p: np.array([p[1], p[0]]),
                                  lambda p: np.array([[0 * p[0], 1 + 0 * p[0]],
                                                      [1 + 0 * p[0], 0 * p[0]]])))
-    assert x @ (M @ x) == pytest.approx(RHO * material.t * 8 / 9, rel=1e-10)  # 2e-12 seen
+    # |int u_h^2 - int u^2| <= (2 max|u| delta + delta^2) area, delta = max |u_h - x y| at the
+    # quadrature points (the basis's round-off, 2.4e-11 here); max|u| = 2, area = 2.
+    basis = Basis(space.mesh, ElementTriArgyris(), intorder=2 * ARGYRIS_DEGREE)
+    q = basis.global_coordinates().value
+    delta = np.abs(basis.interpolate(space.scale * space.split(x)[2]).value - q[0] * q[1]).max()
+    bound = (4 * delta + delta**2) * 2 / (8 / 9) + 4 * M.nnz * np.finfo(float).eps
+    assert x @ (M @ x) == pytest.approx(RHO * material.t * 8 / 9, rel=bound)
     dense = M.toarray()
-    assert np.abs(dense - dense.T).max() <= 1e-15 * np.abs(dense).max()
+    # G_ij and G_ji sum the same products over the quadrature points of up to 6 triangles,
+    # in different orders: a few n eps of the largest entry.
+    n = 6 * basis.dx.shape[1]
+    assert np.abs(dense - dense.T).max() <= 4 * n * np.finfo(float).eps * np.abs(dense).max()
     eigenvalues = np.linalg.eigvalsh(dense)
     assert eigenvalues.min() > 0  # positive definite with every component massive
     with pytest.raises(ValueError, match="density"):
