@@ -39,7 +39,9 @@ def test_stress_case_checks_and_report():
 
 def test_speed_cap_stops_a_case_with_memory_error():
     def busy():
-        deadline = time.perf_counter() + 5.0
+        # A hang guard, not a speed check: the watcher interrupts at its first 0.2 s check
+        # once it runs, however loaded the machine; the limit only bounds a failing run.
+        deadline = time.perf_counter() + 120.0
         while time.perf_counter() < deadline:  # Python bytecode, so the interrupt lands
             pass
         return {}

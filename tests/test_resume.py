@@ -29,7 +29,9 @@ def _steps(folder):
     return json.loads((folder / "result.json").read_text())
 
 
-def _wait_for_steps(folder, count, process, timeout=60.0):
+def _wait_for_steps(folder, count, process, timeout=600.0):
+    # The wait ends when the run has ``count`` steps, so its length is the run's, which a
+    # loaded machine stretches; the timeout, the suite's whole budget, only catches a hang.
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline and process.poll() is None:
         try:
@@ -98,7 +100,7 @@ def test_ctrl_c_and_sigterm_save_and_say_how_to_resume(tmp_path, capsys, stop):
     )
     reached = _wait_for_steps(out, 3, process)
     process.send_signal(stop)
-    _, err = process.communicate(timeout=60)
+    _, err = process.communicate(timeout=600)  # a hang guard, as in _wait_for_steps
     assert reached and process.returncode == 130, err
     assert "annulus run --resume" in err and "Traceback" not in err
     record = _steps(out)

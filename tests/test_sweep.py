@@ -303,7 +303,8 @@ def test_killed_sweep_completes_on_rerun_with_the_same_catalog(tmp_path, referen
                "--workers", "2", "--quiet"]
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                start_new_session=True)  # its own group: client, nannies, workers
-    deadline, reached = time.monotonic() + 120, False
+    # A hang guard (the suite's budget): the loop ends as soon as a case is part-way.
+    deadline, reached = time.monotonic() + 600, False
     while time.monotonic() < deadline and process.poll() is None and not reached:
         reached = _partial(out)
         time.sleep(0.02)
@@ -444,12 +445,13 @@ def test_ctrl_c_leaves_every_case_interrupted_or_pending_in_both(tmp_path):
                "--workers", "2", "--quiet"]
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                start_new_session=True, preexec_fn=_default_sigint)
-    deadline, reached = time.monotonic() + 120, False
+    # A hang guard (the suite's budget): the loop ends as soon as a case is part-way.
+    deadline, reached = time.monotonic() + 600, False
     while time.monotonic() < deadline and process.poll() is None and not reached:
         reached = _partial(out)
         time.sleep(0.02)
     os.killpg(process.pid, signal.SIGINT)  # what Ctrl-C in a terminal does: the whole group
-    _, err = process.communicate(timeout=120)
+    _, err = process.communicate(timeout=600)  # a hang guard: shutdown takes what load makes it
     assert reached and process.returncode == 130, err.decode()
     statuses = []
     for row in _catalog(out):
