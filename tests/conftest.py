@@ -1,7 +1,36 @@
-"""Shared fixtures: small meshes, spaces and problems."""
+"""Shared fixtures: small meshes, spaces and problems; the run's conditions in the header."""
+
+import os
 
 import numpy as np
 import pytest
+
+
+def _conditions(config) -> str:
+    """The conditions that set the last digits of a result and the order of the tests
+    (docs/contributing_tests.md): the BLAS and its variables, the usable CPUs, the seed."""
+    try:
+        blas = np.show_config(mode="dicts")["Build Dependencies"]["blas"]
+        library = f"{blas.get('name', '?')} {blas.get('version', '')}".strip()
+    except Exception:  # numpy < 1.26 has no dict form; the header is only informative
+        library = "unknown"
+    knobs = " ".join(f"{k}={os.environ[k]}" for k in
+                     ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
+                      "OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES") if k in os.environ)
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    seed = getattr(config.option, "randomly_seed", None)
+    order = (f"random order, reproduce with --randomly-seed={seed}" if isinstance(seed, int)
+             else "file order")
+    return f"blas: {library}; usable cpus: {cpus}; {knobs or 'no BLAS/CPU variables set'}; {order}"
+
+
+def pytest_report_header(config):
+    return _conditions(config)
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    """Repeat the conditions after the results, where ``pytest -q`` (CI) also shows them."""
+    terminalreporter.write_line(_conditions(config))
 
 
 @pytest.fixture
