@@ -54,14 +54,23 @@ def _quadratic_grad(x):
     return np.einsum("ij,j...->i...", A, x) + G.reshape((2,) + (1,) * (x.ndim - 1))
 
 
+def _dkt_roundoff(basis, w):
+    """Round-off bound of the k-th derivative of a DKT field: an element combines its 9 DOFs
+    with weights ~ h^-k (h its shortest edge), so a few 9 eps of the DOFs' size over h^k."""
+    p, f = basis.mesh.p, basis.mesh.facets
+    h = np.linalg.norm(p[:, f[0]] - p[:, f[1]], axis=0).min()
+    return lambda k: 4 * 9 * np.finfo(float).eps * np.abs(w).max() / h**k
+
+
 def test_quadratics_are_reproduced_exactly():
     """Patch test: for a quadratic w the value, beta_h = grad w and kappa_h = hess w are exact."""
     basis = Basis(_jittered(), ElementTriDKT(), intorder=4)
     field = basis.interpolate(_hermite_dofs(basis, _quadratic, _quadratic_grad))
     x = basis.global_coordinates().value
-    assert np.abs(field.value - _quadratic(x)).max() < 1e-13
-    assert np.abs(field.grad - _quadratic_grad(x)).max() < 1e-13
-    assert np.abs(field.hess - A[:, :, None, None]).max() < 1e-13
+    roundoff = _dkt_roundoff(basis, _hermite_dofs(basis, _quadratic, _quadratic_grad))
+    assert np.abs(field.value - _quadratic(x)).max() < roundoff(0)
+    assert np.abs(field.grad - _quadratic_grad(x)).max() < roundoff(1)
+    assert np.abs(field.hess - A[:, :, None, None]).max() < roundoff(2)
     # The bending energy of a constant curvature is the exact 1/2 M : kappa |Omega|.
     material = Material(E=1e6, nu=0.3, t=1e-2)
     w = _hermite_dofs(basis, _quadratic, _quadratic_grad)
@@ -75,8 +84,8 @@ def test_affine_w_has_no_bending_and_its_rotation_is_its_gradient():
     w = _hermite_dofs(basis, lambda x: G[0] * x[0] + G[1] * x[1] - 0.4,
                       lambda x: np.broadcast_to(G[:, None], x.shape))
     field = basis.interpolate(w)
-    assert np.abs(field.hess).max() < 1e-13
-    assert np.abs(field.grad - G[:, None, None]).max() < 1e-14
+    assert np.abs(field.hess).max() < _dkt_roundoff(basis, w)(2)
+    assert np.abs(field.grad - G[:, None, None]).max() < _dkt_roundoff(basis, w)(1)
     K = asm(forms.bending_tangent(Material()), basis)
     assert np.abs(K @ w).max() < 1e-12 * abs(K).max()
 
