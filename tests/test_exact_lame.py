@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+from skfem import ElementTriArgyris, FacetBasis
 
 import model
 from annulus.cli import main
@@ -42,7 +43,7 @@ def polygon_rim_work(mesh, facets, u) -> float:
 def test_rim_load_is_the_work_of_the_tensions_on_a_smooth_field(sector):
     """``f . x = T_in int_in n . u ds + T_out int_out n . u ds`` for ``u = a X + b (x^3, y^3)``,
     interpolated exactly by Argyris, against Gauss quadrature on the rim chords: equal to
-    the round-off of the Argyris basis (at most 1.6e-11 relative measured)."""
+    the round-off of the Argyris basis along the rims."""
     scene = lame_scene(tension_in=1.3, tension_out=0.7, imperfection="mode 4", n_theta=24,
                        sector=sector)
     setup = ExactLame(scene)
@@ -68,7 +69,16 @@ def test_rim_load_is_the_work_of_the_tensions_on_a_smooth_field(sector):
     outer = boundary[np.all(radius[:, boundary] > 1 + W - 1e-9, axis=0)]
     expected = (1.3 * polygon_rim_work(mesh, inner, u) + 0.7 * polygon_rim_work(mesh, outer, u))
     work = setup.problem.energy_parts(x)["work"]
-    assert work == pytest.approx(expected, rel=1e-10, abs=0)
+    # |f . x - expected| <= sum T L_rim delta, delta = max |u_h - u| on the rims (the basis
+    # reproduces u only to its own round-off, ~1e-10 here), sampled at degree-10 points.
+    rims = FacetBasis(mesh, ElementTriArgyris(), facets=np.concatenate([inner, outer]),
+                      intorder=10)
+    u_h = [rims.interpolate(setup.space.scale * c).value for c in setup.space.split(x)[:2]]
+    delta = np.abs(np.array(u_h) - u(rims.global_coordinates().value)).max()
+    length = [np.linalg.norm(np.diff(mesh.p[:, mesh.facets[:, f]], axis=1), axis=0).sum()
+              for f in (inner, outer)]
+    bound = (1.3 * length[0] + 0.7 * length[1]) * delta / abs(expected)
+    assert work == pytest.approx(expected, rel=bound, abs=0)
     # the quadrature itself: on a circle of radius R, u = a X does +-a 2 pi R^2 per unit
     # tension (n = -e_r on the inner rim); on the N-gon of the mesh 2 x its area,
     # +-a N R^2 sin(2 pi / N)
