@@ -103,9 +103,17 @@ def test_rigid_rotation_costs_no_energy(small):
         return value, grad, np.zeros((3, 2, 2, n))
 
     x = space.interpolate(rotated)
-    # Round-off of scikit-fem's Argyris basis (~1e-12) bounds the strain: E / (Y A) ~ eps^2.
-    assert problem.energy(x) / (problem.material.Y * 2.0) < 1e-20
-    assert np.abs(problem.residual(x)).max() < 1e-12 * np.abs(problem.tangent(x)).max()
+    # The computed strain is the basis's gradient round-off delta_g (~4e-11 here), the
+    # curvature its Hessian round-off delta_h: E / (Y A) ~ delta_g^2 + (B / Y) delta_h^2, and
+    # R_i / K_ii ~ delta_g h + (B / Y) delta_h (a scaled basis function's gradient ~ 1 / h).
+    fields = [space.basis.interpolate(space.scale * c) for c in space.split(x)]
+    delta_g = max(np.abs(f.grad - g[:, None, None]).max()
+                  for f, g in zip(fields, Q - np.eye(3, 2), strict=True))
+    delta_h = max(np.abs(f.hess).max() for f in fields)
+    ratio = problem.material.B / problem.material.Y
+    assert problem.energy(x) / (problem.material.Y * 2.0) < 4 * (delta_g**2 + ratio * delta_h**2)
+    assert np.abs(problem.residual(x)).max() < 4 * (delta_g * space.h + ratio * delta_h) * np.abs(
+        problem.tangent(x)).max()
     assert problem.energy(np.zeros(space.size)) == 0.0
 
 
