@@ -59,11 +59,14 @@ def test_nodal_interpolation_reproduces_a_quintic_exactly(small):
     space, _ = small
     x = space.interpolate(_quintic)
     value, grad, hess = _quintic(space.basis.global_coordinates().value)
+    # scikit-fem builds each Argyris basis from the inverse of a power-basis matrix in global
+    # coordinates: measured at most 7e-10 (values), 9e-10 (gradients), 3.3e-9 (Hessians)
+    # under the conditions of docs/contributing_tests.md; the bounds leave 10x or more.
     for i, u in enumerate(space.split(x) * space.scale):
         f = space.basis.interpolate(u)
         assert np.abs(f.value - value[i]).max() < 1e-8
         assert np.abs(f.grad - grad[i]).max() < 1e-8
-        assert np.abs(f.hess - hess[i]).max() < 1e-8
+        assert np.abs(f.hess - hess[i]).max() < 4e-8
 
 
 def test_taylor_remainders_of_energy_and_residual(small):
@@ -239,8 +242,15 @@ def test_relax_assembles_the_in_plane_block_of_the_full_tangent(small):
         problem.relax_steps = 3
     y = constraint.restrict(x)
     y[columns] += eta
-    r = constraint.reduce(problem.residual(constraint.expand(y)))
-    assert np.abs(r[columns]).max() < 1e-9 * np.abs(constraint.reduce(R)).max()
+    relaxed, K_r = problem.linearize(constraint.expand(y))
+    r = constraint.reduce(relaxed)
+    # relax stops once r K^-1 r <= 1e-14 |E|, or once a step no longer lowers E, whose sum of
+    # n quadrature points resolves ~4 n eps |E|: so |r|^2 <= lambda_max max(2e-14, 8 n eps) |E|,
+    # lambda_max <= the block's row-sum norm; the bound stays far below the unrelaxed |R|.
+    block = constraint.reduce_matrix(K_r)[columns][:, columns]
+    floor = max(2e-14, 8 * space.basis.dx.size * np.finfo(float).eps)
+    bound = np.sqrt(floor * problem.energy(constraint.expand(y)) * abs(block).sum(axis=1).max())
+    assert np.abs(r[columns]).max() < bound < 1e-5 * np.abs(constraint.reduce(R)).max()
 
 
 def test_cost_pieces_of_a_small_sector():
