@@ -96,7 +96,9 @@ def test_sector_energy_is_one_mth_of_the_full_annulus(sector):
     e_sector = sector.problem.energy(sector.space.interpolate(field))
     e_full = full.problem.energy(full.space.interpolate(field))
     assert e_full > 0
-    assert sector.copies * e_sector == pytest.approx(e_full, rel=1e-10)
+    # Two meshes, so two sets of Argyris round-off (docs/contributing_tests.md): measured
+    # 5e-12 and, with another CPU's BLAS kernels, 1.3e-11; the bound leaves 15x.
+    assert sector.copies * e_sector == pytest.approx(e_full, rel=2e-10)
 
 
 def test_green_hoop_strain_and_bond_strain_of_a_uniform_dilation():
@@ -108,7 +110,14 @@ def test_green_hoop_strain_and_bond_strain_of_a_uniform_dilation():
         np.broadcast_to(np.array([[lam - 1, 0], [0, lam - 1], [0, 0]])[..., None],
                         (3, 2, p.shape[1])),
         np.zeros((3, 2, 2, p.shape[1]))))
-    assert hoop_strain(sector, x, (0, 1)) == pytest.approx((lam**2 - 1) / 2, abs=1e-12)
+    # The basis's gradient round-off delta_g (4e-11 here) moves the Green strain by at most
+    # about 2 lambda delta_g, the mean over the n quadrature points adds n eps; the linear
+    # strain lambda - 1 is 5e-3 away.
+    space = sector.space
+    grad = np.array([space.basis.interpolate(space.scale * c).grad for c in space.split(x)])
+    delta_g = np.abs(grad - np.array([[lam - 1, 0], [0, lam - 1], [0, 0]])[..., None, None]).max()
+    bound = 2 * lam * delta_g + 4 * grad[0, 0].size * np.finfo(float).eps
+    assert hoop_strain(sector, x, (0, 1)) == pytest.approx((lam**2 - 1) / 2, abs=bound)
     ring = (sector.full_ring(sector.mesh.p, 1), sector.full_ring(deformed_points(sector, x), 1))
     assert obs.material_length_strain(*ring) == pytest.approx(lam - 1, abs=1e-12)
 
