@@ -99,7 +99,9 @@ def test_gauge_leaves_the_flat_solution_axisymmetric():
     ux, uy = setup.inner_u[0], setup.inner_u[1]
     theta = np.arctan2(ub.doflocs[1, ux], ub.doflocs[0, ux])
     u_theta = -u[ux] * np.sin(theta) + u[uy] * np.cos(theta)
-    assert np.abs(u_theta).max() < 1e-12 * np.abs(u).max()
+    # Zero by symmetry up to the solve's round-off: measured 1.1e-13 of |u| with this machine's
+    # and another CPU's BLAS kernels (docs/contributing_tests.md); the bound leaves 18x.
+    assert np.abs(u_theta).max() < 2e-12 * np.abs(u).max()
 
 
 @pytest.mark.parametrize(("overrides", "message"), [
