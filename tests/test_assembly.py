@@ -36,7 +36,11 @@ def random_state(rng, space: FvKSpace) -> np.ndarray:
 
 
 def relative_error(fast, gold) -> float:
-    """``max |fast - gold| / max |gold|`` for dense or sparse operands."""
+    """``max |fast - gold| / max |gold|`` for dense or sparse operands.
+
+    An entry sums the quadrature points of at most 6 triangles (n ~ 100 terms), in another
+    order on each side: a few n eps ~ 1e-13 of the largest entry bounds it (1e-12 below),
+    and the reductions ``T^T K T`` sum only a few entries (1e-14, ~45 eps)."""
     diff = fast - gold
     if sp.issparse(diff):
         return abs(diff).max() / abs(gold).max()

@@ -90,6 +90,8 @@ def test_tangent_is_symmetric(small):
     space, problem = small
     x = 0.05 * np.random.default_rng(2).standard_normal(space.size)
     K = problem.tangent(x)
+    # K_ij and K_ji sum the same products over the 16 quadrature points of <= 6 triangles (n ~ 100)
+    # in other orders: a few n eps of the largest entry.
     assert abs(K - K.T).max() <= 1e-12 * abs(K).max()
 
 
