@@ -1,4 +1,4 @@
-"""The discrete Kirchhoff triangle (issue 12): element, FvK consistency and plate benchmarks."""
+"""The discrete Kirchhoff triangle: element, FvK consistency and plate benchmarks."""
 
 import json
 

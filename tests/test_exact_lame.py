@@ -1,4 +1,4 @@
-"""The Lamé problem in exact kinematics (issue 11): the dead load, the flat state, a path."""
+"""The Lamé problem in exact kinematics: the dead load, the flat state, a path."""
 
 import json
 

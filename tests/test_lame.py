@@ -1,4 +1,4 @@
-"""The classical Lamé problem (issue 14): closed forms, the FE threshold, tensions, gauge."""
+"""The classical Lamé problem: closed forms, the FE threshold, tensions, gauge."""
 
 import json
 
