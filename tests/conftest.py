@@ -24,13 +24,22 @@ def _conditions(config) -> str:
     return f"blas: {library}; usable cpus: {cpus}; {knobs or 'no BLAS/CPU variables set'}; {order}"
 
 
+_START: dict = {}
+
+
+def pytest_sessionstart(session):
+    # Taken before any test runs: dask sets the BLAS variables in the process that starts a
+    # cluster, which says nothing about the BLAS the suite ran with.
+    _START["conditions"] = _conditions(session.config)
+
+
 def pytest_report_header(config):
-    return _conditions(config)
+    return _START.get("conditions") or _conditions(config)
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
     """Repeat the conditions after the results, where ``pytest -q`` (CI) also shows them."""
-    terminalreporter.write_line(_conditions(config))
+    terminalreporter.write_line(_START.get("conditions") or _conditions(config))
 
 
 @pytest.fixture
