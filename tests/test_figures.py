@@ -117,7 +117,10 @@ def test_chord_strain_is_the_curvature_part_of_the_bond_measure():
     # A dilated circle: every bond strain is the material strain, nothing is curvature.
     assert chord_strain(circle, 0.9 * circle) == pytest.approx(0.0, abs=1e-15)
     assert material_length_strain(circle, 0.9 * circle) == pytest.approx(-0.1, rel=1e-12)
-    assert polyline_curvature(circle) == pytest.approx(np.full(200, 0.5), rel=1e-12)
+    # Curvature from three points: coordinate differences of size R over h^2, a few eps R / h^2.
+    h = np.linalg.norm(np.roll(circle, -1, axis=1) - circle, axis=0).min()
+    bound = 16 * np.finfo(float).eps * np.abs(circle).max() / h**2
+    assert polyline_curvature(circle) == pytest.approx(np.full(200, 0.5), abs=bound)
     # A wavy ring drawn on the cylinder r = 2: its length from 200 000 nodes; the node
     # measure falls short of it by the chord error, which chord_strain estimates to leading
     # order (measured: 64 % of it at 8 nodes per wavelength, 81 % at 16, 88 % at 32).
