@@ -13,6 +13,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from annulus.scenes.scene import scene_keys
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -37,6 +39,10 @@ def test_site_builds_strict_with_the_api_reference(tmp_path):
             html = tmp_path / "site" / "tutorials" / Path(page).stem / "index.html"
             assert html.exists(), f"{page} is in nav but was not built"
     assert (tmp_path / "site" / "sweeps" / "index.html").exists()
+    keys = (tmp_path / "site" / "scene_keys" / "index.html").read_text()
+    assert "scene-key-table" not in keys  # the hook replaced the marker
+    for key in scene_keys():
+        assert f"<code>{key.name}</code>" in keys, key.name
 
 
 def _nav_pages(entries) -> list[str]:
