@@ -1,4 +1,4 @@
-"""Bad input, table-driven, at every user-facing entry (issue 6).
+"""Bad input, table-driven, at every user-facing entry.
 
 CLI: one line on stderr naming the input, exit code 2, no traceback, no result folder.
 Python API: ValueError naming the input.
@@ -45,7 +45,7 @@ CLI_CASES = [
     (CYLINDER + ["--t", "-1"], "t (thickness)"),
     (CYLINDER + ["--E", "nan"], "--E"),
     (["frobnicate"], "invalid choice"),
-    # issue 13: each of these used to end in a traceback or an unclear line
+    # scene values out of range, each named with its bound
     (RUN + ["--sector", "0"], "sector (wavelengths simulated) must be >= 1"),
     (RUN + ["--grading", "1"], "grading must lie in [0, 1)"),
     (RUN + ["--w", "2.5e14"], "w (width) must be <= 1000 inner radii"),

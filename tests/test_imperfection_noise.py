@@ -1,7 +1,7 @@
 """The ``noise`` scene key: a small random field added to a symmetric imperfection.
 
 An eigenmode on a mesh that shares its symmetry keeps the Newton iterates in the
-symmetric subspace (docs/wavenumber.md), so the hysteresis runs of issue 10 add
+symmetric subspace (docs/wavenumber.md), so the hysteresis runs add
 ``noise`` t of the ``random`` field; these tests pin down what that field is.
 """
 

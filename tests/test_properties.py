@@ -1,4 +1,4 @@
-"""Bad input, by machine (issue 13, section 4): generated scene files and flag sets.
+"""Bad input, by machine: generated scene files and flag sets.
 
 Every generated input to ``annulus run`` and ``annulus model`` must either be accepted
 or refused with exactly one line ``annulus: error: ...`` and exit code 2: never a

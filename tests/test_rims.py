@@ -1,4 +1,4 @@
-"""Rim variants (issue 14): clamped and sliding inner rims against the paper's inner Lamé."""
+"""Rim variants: clamped and sliding inner rims against the paper's inner Lamé."""
 
 import numpy as np
 import pytest

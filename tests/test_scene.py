@@ -73,7 +73,7 @@ def test_scene_file_and_overrides_layer_on_the_defaults(tmp_path):
 
 @pytest.mark.parametrize("sector", [1, 2])
 def test_sector_run_equals_the_full_annulus(sector):
-    """Cyclic symmetry (issue 5): a k-wavelength sector reproduces the full annulus.
+    """Cyclic symmetry: a k-wavelength sector reproduces the full annulus.
 
     Same fixed load steps, so the same Newton path: energy and slopes agree to 1e-6 (measured
     to ~1e-15).
