@@ -45,8 +45,8 @@ def test_flags_get_one_clear_sentence(tmp_path, capsys, argv, wanted, unwanted):
 
 @pytest.mark.parametrize(("text", "wanted", "longest"), [
     ("first_step = -1.0\n", ["first_step = -1", "max_step = 0.02"], 200),
-    ("n_thetaa = 96\n", ["'n_thetaa' (did you mean 'n_theta'?)", "docs/scenes.md"], 200),
-    ("colour = 'red'\n", ["'colour'", "docs/scenes.md"], 200),
+    ("n_thetaa = 96\n", ["'n_thetaa' (did you mean 'n_theta'?)", "docs/scene_keys.md"], 200),
+    ("colour = 'red'\n", ["'colour'", "docs/scene_keys.md"], 200),
 ])
 def test_scene_files_get_one_clear_sentence(tmp_path, capsys, text, wanted, longest):
     """Scene-file keys: the values of a bad path, the nearest key to an unknown one."""
