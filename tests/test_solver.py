@@ -28,8 +28,9 @@ class Quartic:
 class Tilted:
     """E(x, y) = x^4 / 4 - eps x^2 / 2 + y^2 / 2: a saddle at the origin, minima at x = +-sqrt(eps).
 
-    With ``eps`` small the negative curvature at the saddle is a soft mode (the case the
-    fixed-amplitude escape could not leave: "marginal" steps).
+    With ``eps`` small the negative curvature at the saddle is a soft mode: a step of fixed
+    amplitude along it would either overshoot the minima or barely lower the energy, so the
+    step must be sized by the reduction ratio.
     """
 
     def __init__(self, eps):

@@ -82,7 +82,14 @@ import scipy.sparse as sp
 
 from ..engine.constraints import AffineConstraint
 from ..engine.linalg import factorize
-from .minimizer import EnergyProblem, NewtonOptions, SolveResult, relaxed_state
+from .minimizer import (
+    EnergyProblem,
+    NewtonOptions,
+    SolveResult,
+    Tolerance,
+    relaxed_state,
+    scaled_weights,
+)
 
 
 def smooth_step(x: float | np.ndarray) -> float | np.ndarray:
@@ -484,8 +491,7 @@ def solve_step(
         if factor is None:
             R, K = potential.linearize(x)
             A = constraint.reduce_matrix(K)
-            diag = np.abs(A.diagonal())
-            weights = np.where(diag > 0.0, diag, 1.0)
+            weights = scaled_weights(A)
             result.timing["assembly"] += time.perf_counter() - tic
             tic = time.perf_counter()
             factor, age = factorize(A, inertia=False), 0
@@ -511,21 +517,17 @@ def solve_step(
         previous = rho2
         result.residual_history.append(rho2)
         result.decrement_history.append(decrement)
-        unit = max(abs(energy), newton.energy_scale)
-        tolerance = newton.energy_tol * unit
-        round_off = 1e3 * np.finfo(float).eps * unit
-        if decrement <= tolerance and rho2 <= tolerance:
-            # The converged step is taken too, as the static minimizer does: it squares
-            # the remaining error of a fresh factorization.
+        tolerance = Tolerance.at(energy, newton)
+        if tolerance.converged(decrement, rho2):
             trial = relaxed_state(potential, constraint, y + d, newton.relax)
-            if np.isfinite(trial[2]) and trial[2] <= energy + tolerance:
+            if tolerance.keeps_final_step(trial[2], energy):
                 y, x, energy = trial
             result.x, result.converged, result.reason = x, True, "converged"
             result.energy_history.append(energy)
             return result
         for length in BACKTRACKING:
             trial = relaxed_state(potential, constraint, y + length * d, newton.relax)
-            if np.isfinite(trial[2]) and trial[2] <= energy + round_off:
+            if np.isfinite(trial[2]) and trial[2] <= energy + tolerance.round_off:
                 y, x, energy = trial
                 result.x = x
                 break

@@ -1,52 +1,68 @@
 """Trust-region Newton minimizer for the FvK energy under affine constraints.
 
-Each solve minimizes ``E(T y + g)`` over the reduced unknowns ``y``.  Every iteration:
+:func:`minimize` minimizes ``E(T y + g)`` over the reduced unknowns ``y`` by the
+trust-region method of Nocedal & Wright (2006, Algorithm 4.1; Conn, Gould & Toint 2000,
+ch. 6), with the step measured in the energy norm ``||p||_S^2 = sum_i |A_ii| p_i^2`` and
+an exact minimization over the membrane unknowns after every trial.  In the code's names:
 
-1. assembles the reduced residual ``r = T^T R`` and tangent ``A = T^T K T`` and
-   factorizes ``A`` once (:func:`annulus.engine.linalg.factorize`, ``P^T A P = L D L^T``);
-2. chooses a step ``p`` inside the trust region ``||p||_S <= radius``, with the
-   energy norm ``||p||_S^2 = sum_i |A_ii| p_i^2`` over the unknowns that the membrane
-   relaxation (step 3) does not re-solve:
+    Given the start y_0 and the radius Delta = inf:
+    for k = 0, 1, ..., max_iterations - 1:
+      1. Linearize.  Assemble the reduced residual r = T^T R and tangent A = T^T K T at
+         y_k and factorize A once with its inertia, P^T A P = L D L^T
+         (:func:`annulus.engine.linalg.factorize`); a singular A is shifted to
+         A + mu diag|A|, mu = 1e-10, 1e-9, ... (``_factorize``).
+      2. Test (:class:`Tolerance`).  If A is positive definite and unshifted and both the
+         Newton decrement lambda^2 = -r.A^{-1} r and the scaled residual
+         rho^2 = sum_i r_i^2 / |A_ii| are at most energy_tol max(|E|, energy_scale):
+         take the Newton step (unless it raises E by more than that), stop: converged.
+      3. Step (:func:`choose_step`).  A positive definite: the Newton step -A^{-1} r, cut
+         to the radius -- except that the first trial at a finite radius is the full
+         Newton step.  A indefinite: the best by the model m(p) = r.p + p.A p / 2 of the
+         modified Newton step -B^{-1} r, B = P L |D| L^T P^T (Gill & Murray), cut to the
+         radius; Delta z along the unit negative-curvature direction z = P L^{-T} e_k
+         (z.A z = d_k < 0, Moré & Sorensen 1979); and their sum, cut to the radius.
+         The first radius at an indefinite A is the modified Newton step's length (at
+         least 1e-3 sqrt(unit), to leave a stationary saddle).
+      4. Trial.  y+ = relax(y_k + p) (``problem.relax``), and the reduction ratio
+         ratio = (E(y_k) - E(y+)) / -m(p) (:func:`reduction_ratio`).
+      5. Radius (:func:`update_radius`).  ratio < 1/4: Delta = ||p||_S / 4;
+         ratio > 3/4 with ||p||_S at the radius: Delta = 2 Delta.  The full Newton step
+         of step 3 leaves Delta unchanged, or raises it to ||p||_S when ratio > 3/4.
+      6. Accept if ratio > eta (ratio > 3/4 for the full Newton step).  An accepted step
+         with ratio > ``extrapolate``, or with ratio > 3/4 at an indefinite A, is tried at
+         2, 4, 8, ... times its length while the energy falls (:func:`extrapolate`);
+         y_{k+1} is the lowest trial and Delta grows to its length.  Go to 1.
+         Rejected: stop if Delta < min_radius sqrt(unit) (the trust region collapsed),
+         else go to 3 with the same factorization.
+    Stop: no convergence in max_iterations.
 
-   - ``A`` positive definite: the Newton step ``-A^{-1} r``, shortened to the radius
-     if it is longer;
-   - ``A`` indefinite (negative pivots in ``D``): the better, by the quadratic model
-     ``m(p) = r.p + p.A p / 2``, of the modified Newton step ``-B^{-1} r`` with
-     ``B = P L |D| L^T P^T`` (Gill & Murray), the step of length ``radius`` along the
-     negative-curvature direction ``z = P L^{-T} e_k`` (``z.A z = d_k < 0``; Moré &
-     Sorensen 1979), and their sum, each cut to the radius;
+Why these choices.  The radius starts infinite, so the common case (a positive definite
+tangent and full Newton steps) is plain Newton with one factorization per iteration.
+A saddle or a flat soft mode is left along a negative-curvature direction, by a step the
+ratio sizes, within the solve.  The full Newton step of step 3 is tried because after a
+snap the radius left by the descent is far below the Newton steps of the new basin, and
+doubling it once per factorization would cost an iteration per doubling.  The
+extrapolation follows a softening valley (the energy falling faster than the model, as
+near a fold) and negative curvature, where the model has no minimum, with energy
+evaluations only.  The relaxation re-solves the membrane unknowns after every trial, so
+the norm ``||.||_S`` leaves them out: it is a trust region for the reduced energy
+``min_u E(u, w)``, whose Hessian (the Schur complement of the positive definite membrane
+block) has the inertia of ``A``.
 
-3. minimizes exactly over the membrane unknowns at the trial deflection
-   (``problem.relax``), then accepts the trial if the reduction ratio
-   ``(E - E_trial) / -m(p)`` exceeds ``eta``, and updates the radius from that ratio
-   (Nocedal & Wright 2006, Algorithm 4.1; Conn, Gould & Toint 2000, ch. 6); a step
-   whose ratio shows the energy falling faster than the model (or any good step along
-   negative curvature) is also tried at 2, 4, 8, ... times its length while the energy
-   keeps falling (up to ``max_extrapolation``).  At a positive definite tangent the
-   untruncated Newton step is tried first even when the radius is smaller, and kept
-   when its ratio exceeds 3/4 (the radius then grows to its length): after a snap the
-   radius left by the descent is far below the Newton steps of the new basin, and
-   doubling it once per factorization would cost one iteration per doubling.
-
-A saddle or a flat soft mode is therefore left along a negative-curvature direction,
-by a step the ratio sizes, within the solve.  The radius starts infinite, so the
-common case (a positive definite tangent and full Newton steps) is plain Newton
-with one factorization per iteration.  Only a singular ``A`` (a zero pivot) costs
-more: then ``A + mu diag|A|`` is factorized with ``mu`` raised by decades.
-
-Convergence is judged in energy units, so it does not depend on how the DOFs
-are scaled: the Newton decrement ``lambda^2 = -r . d`` and the
-diagonally scaled residual ``rho^2 = sum r_i^2 / A_ii`` must both fall below
-``energy_tol * max(|E|, energy_scale)``, at an unmodified factorization with zero
-negative pivots.  A converged state therefore has a positive definite reduced
-tangent: it is a certified strict local minimum.  Every other exit sets
-``converged = False`` with a reason.
+Convergence is judged in energy units, so it does not depend on how the DOFs are
+scaled, and only at an unshifted factorization with no negative pivot: a converged
+state has a positive definite reduced tangent, so it is a certified strict local
+minimum.  Every other exit sets ``converged = False`` with a reason.  The same test
+(:class:`Tolerance`) ends the time steps of :func:`annulus.solve.dynamics.solve_step`.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Protocol
 
 import numpy as np
@@ -120,6 +136,11 @@ class NewtonOptions:
     relax: bool = True
     convex_start: bool = False
 
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.eta < 0.25:
+            # Below 1/4 every rejected step shrinks the radius (step 5 of the algorithm).
+            raise ValueError(f"eta must be in [0, 1/4), got {self.eta}")
+
 
 @dataclass
 class SolveResult:
@@ -182,6 +203,69 @@ class SolveResult:
         return self.energy_history[-1] if self.energy_history else float("nan")
 
 
+
+
+#: Reduction ratio above which a step counts as good (Nocedal & Wright's 3/4): the radius
+#: may grow, the full Newton step is kept, a negative-curvature step is extrapolated.
+GOOD_RATIO = 0.75
+#: Reduction ratio below which the radius shrinks to a quarter of the step.
+POOR_RATIO = 0.25
+#: Energies of one state closer than this fraction of the energy's unit cannot be ranked:
+#: the energy is a sum over 1e4-1e6 elements, whose round-off grows like ``sqrt(n) eps``.
+ROUND_OFF = 1e3 * np.finfo(float).eps
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """The convergence test and the round-off of one iterate, in energy units.
+
+    Attributes
+    ----------
+    unit : float
+        ``max(|E|, energy_scale)``, the energy the tolerances are relative to.
+    stationary : float
+        ``energy_tol * unit``: the bound on the Newton decrement and the scaled residual.
+    round_off : float
+        ``ROUND_OFF * unit``: energy changes below it are round-off.
+    """
+
+    unit: float
+    stationary: float
+    round_off: float
+
+    @classmethod
+    def at(cls, energy: float, options: NewtonOptions) -> Tolerance:
+        """The tolerances at an iterate of energy ``energy``."""
+        unit = max(abs(energy), options.energy_scale)
+        return cls(unit, options.energy_tol * unit, ROUND_OFF * unit)
+
+    def converged(self, decrement: float, rho2: float) -> bool:
+        """True when the Newton decrement ``lambda^2`` and the scaled residual ``rho^2`` of a
+        positive definite tangent are both within ``stationary``."""
+        return decrement <= self.stationary and rho2 <= self.stationary
+
+    def keeps_final_step(self, energy_new: float, energy: float) -> bool:
+        """True when the converged Newton step (to ``energy_new``) raises the energy by at
+        most the tolerance, so it is taken: it squares the remaining error."""
+        return bool(np.isfinite(energy_new) and energy_new <= energy + self.stationary)
+
+
+def scaled_weights(A: sp.spmatrix) -> np.ndarray:
+    """``|A_ii|`` (1 where it is 0): the weights of the scaled residual and the energy norm."""
+    diag = np.abs(A.diagonal())
+    return np.where(diag > 0.0, diag, 1.0)
+
+
+@contextmanager
+def _timed(timing: dict[str, float], part: str) -> Iterator[None]:
+    """Add the wall time of the block to ``timing[part]`` (also when it returns early)."""
+    tic = time.perf_counter()
+    try:
+        yield
+    finally:
+        timing[part] += time.perf_counter() - tic
+
+
 def _factorize(A: sp.csr_matrix, diag: np.ndarray, options: NewtonOptions
                ) -> tuple[Factorization | None, float, int]:
     """Factorize ``A`` with its inertia; a singular ``A`` is shifted by ``mu diag|A|``.
@@ -202,34 +286,149 @@ def _factorize(A: sp.csr_matrix, diag: np.ndarray, options: NewtonOptions
     return None, mu, options.max_shifts + 1
 
 
-def _truncated(p: np.ndarray, weights: np.ndarray, radius: float) -> np.ndarray:
-    length = float(np.sqrt(p @ (weights * p)))
-    return p * (radius / length) if length > radius else p
+@dataclass
+class QuadraticModel:
+    """The model ``m(p) = r.p + p.A p / 2`` at an iterate and the steps of its factorization.
+
+    Attributes
+    ----------
+    r, A : ndarray, sparse matrix
+        Reduced residual and tangent.
+    norm : ndarray
+        Weights of the energy norm ``||p||_S^2 = sum norm_i p_i^2`` (0 on the unknowns
+        the membrane relaxation re-solves).
+    newton : ndarray or None
+        The Newton step ``-A^{-1} r`` of a positive definite ``A``; None if indefinite.
+    modified, curvature : ndarray or None
+        Of an indefinite ``A``: the modified Newton step ``-B^{-1} r`` and the unit
+        (``||z||_S = 1``) negative-curvature direction ``z``, signed so that ``r.z <= 0``.
+    """
+
+    r: np.ndarray
+    A: sp.spmatrix
+    norm: np.ndarray
+    newton: np.ndarray | None = None
+    modified: np.ndarray | None = None
+    curvature: np.ndarray | None = None
+
+    @classmethod
+    def at(cls, r: np.ndarray, A: sp.spmatrix, factor: Factorization, weights: np.ndarray,
+           norm: np.ndarray) -> QuadraticModel:
+        """The model with the Newton step, or the two indefinite directions, of ``factor``."""
+        if not factor.negative_pivots:
+            return cls(r, A, norm, newton=factor.solve(-r))
+        modified = modified_solve(factor, -r, floor=1e-8 * weights.max())
+        z = negative_curvature_direction(factor, weights)
+        z /= np.sqrt(z @ (norm * z))
+        return cls(r, A, norm, modified=modified, curvature=-z if r @ z > 0.0 else z)
+
+    @property
+    def indefinite(self) -> bool:
+        """True when the tangent has a negative eigenvalue."""
+        return self.newton is None
+
+    def decrease(self, p: np.ndarray) -> float:
+        """The decrease ``-m(p)`` the model predicts for the step ``p``."""
+        return float(-(self.r @ p) - 0.5 * p @ (self.A @ p))
+
+    def length(self, p: np.ndarray) -> float:
+        """The energy norm ``||p||_S``."""
+        return float(np.sqrt(p @ (self.norm * p)))
+
+    def truncated(self, p: np.ndarray, radius: float) -> np.ndarray:
+        """``p`` shortened to ``||p||_S = radius`` if it is longer."""
+        length = self.length(p)
+        return p * (radius / length) if length > radius else p
 
 
-def _model(A: sp.csr_matrix, r: np.ndarray, p: np.ndarray) -> float:
-    """Decrease ``-m(p) = -(r.p + p.A p / 2)`` predicted by the quadratic model."""
-    return float(-(r @ p) - 0.5 * p @ (A @ p))
+def first_radius(model: QuadraticModel, unit: float) -> float:
+    """The radius of the first indefinite iteration: the modified Newton step's length, or
+    ``1e-3 sqrt(unit)`` at a stationary saddle, where that step vanishes (a unit energy
+    norm when no energy scale is known)."""
+    return max(model.length(model.modified), 1e-3 * (np.sqrt(unit) if unit > 0.0 else 1.0))
 
 
-def _curvature_directions(r, factor, weights, norm):
-    """Modified Newton step ``-B^{-1} r`` and unit (``||z||_S = 1``) descent-signed ``z``."""
-    d = modified_solve(factor, -r, floor=1e-8 * weights.max())
-    z = negative_curvature_direction(factor, weights)
-    z /= np.sqrt(z @ (norm * z))
-    return d, (-z if r @ z > 0.0 else z)
+def choose_step(model: QuadraticModel, radius: float, full_newton: bool = False) -> np.ndarray:
+    """The trial step of step 3 within ``radius`` (the full Newton step if ``full_newton``).
+
+    At an indefinite tangent: the best by the model of the modified Newton step cut to the
+    radius, ``radius z`` and their sum cut to the radius.
+    """
+    if not model.indefinite:
+        return model.newton if full_newton else model.truncated(model.newton, radius)
+    d = model.truncated(model.modified, radius)
+    candidates = (d, radius * model.curvature, model.truncated(d + radius * model.curvature,
+                                                               radius))
+    return max(candidates, key=model.decrease)
 
 
-def _negative_curvature_step(A, r, directions, weights, radius):
-    """The best step by the model among the modified Newton step, ``radius z`` and their sum."""
-    d, z = directions
-    d = _truncated(d, weights, radius)
-    candidates = (d, radius * z, _truncated(d + radius * z, weights, radius))
-    return max(candidates, key=lambda p: _model(A, r, p))
+def reduction_ratio(energy: float, energy_trial: float, predicted: float,
+                    round_off: float) -> float:
+    """The actual decrease ``energy - energy_trial`` over the ``predicted`` one; -1 for a
+    non-finite trial.
+
+    Below round-off the energy cannot rank a trial: then the ratio is 1 unless the energy
+    rose by more than the round-off.
+    """
+    actual = energy - energy_trial
+    if not np.isfinite(energy_trial):
+        return -1.0
+    if predicted <= round_off:
+        return 1.0 if actual >= -round_off else -1.0
+    return actual / predicted
+
+
+def update_radius(radius: float, ratio: float, length: float, full_newton: bool = False) -> float:
+    """The radius after a trial of energy-norm ``length`` with reduction ratio ``ratio``.
+
+    ``ratio < 1/4``: a quarter of the step; ``ratio > 3/4`` with the step at the radius:
+    twice the radius; otherwise unchanged.  After the full Newton step: its length when
+    ``ratio > 3/4`` (if larger), otherwise unchanged.
+    """
+    if full_newton:
+        return max(radius, length) if ratio > GOOD_RATIO else radius
+    if ratio < POOR_RATIO:
+        return POOR_RATIO * length
+    if ratio > GOOD_RATIO and length >= 0.99 * radius:
+        return 2.0 * radius
+    return radius
+
+
+Trial = tuple[np.ndarray, np.ndarray, float]
+
+
+def extrapolate(evaluate: Callable[[np.ndarray], Trial], p: np.ndarray, trial: Trial,
+                radius: float, length: float, limit: float) -> tuple[Trial, float]:
+    """Try ``2 p, 4 p, ...`` up to ``limit p`` while the energy keeps falling.
+
+    Parameters
+    ----------
+    evaluate : callable
+        ``evaluate(q) -> (y, x, energy)`` of the trial ``y_k + q``.
+    p, trial : ndarray, tuple
+        The accepted step and its trial.
+    radius, length : float
+        The radius and ``||p||_S``.
+    limit : float
+        Largest multiple of ``p`` tried.
+
+    Returns
+    -------
+    tuple
+        The lowest trial and the radius, raised to the length of the step that reached it.
+    """
+    k = 2.0
+    while k <= limit:
+        longer = evaluate(k * p)
+        if not longer[2] < trial[2]:
+            break
+        trial, radius = longer, max(radius, k * length)
+        k *= 2.0
+    return trial, radius
 
 
 def relaxed_state(problem: EnergyProblem, constraint: AffineConstraint, y: np.ndarray,
-                  relax: bool) -> tuple[np.ndarray, np.ndarray, float]:
+                  relax: bool) -> Trial:
     """Reduced unknowns ``y`` after ``problem.relax`` (if ``relax``), the state and its energy.
 
     ``y`` itself is left unchanged.  Every trial of :func:`minimize` and of the dynamic
@@ -243,9 +442,31 @@ def relaxed_state(problem: EnergyProblem, constraint: AffineConstraint, y: np.nd
     return y, x, problem.energy(x)
 
 
-def _trial(problem, constraint, y, p, relax):
-    """The trial ``y + p`` (membrane-relaxed), its full state and its energy."""
+def _trial(problem: EnergyProblem, constraint: AffineConstraint, y: np.ndarray, relax: bool,
+           p: np.ndarray) -> Trial:
+    """The trial ``y + p`` of an iterate ``y``: :func:`relaxed_state`."""
     return relaxed_state(problem, constraint, y + p, relax)
+
+
+def _refusal(factor: Factorization | None, mu: float, rho2: float, tolerance: Tolerance,
+             options: NewtonOptions, first: bool) -> str:
+    """Why the solve cannot go on from this factorization ("" when it can)."""
+    if factor is None:
+        return ("singular tangent: a rigid or mechanism mode is not constrained (no shift "
+                "made it factorizable)")
+    if mu and rho2 <= tolerance.stationary:
+        return ("singular tangent at a stationary point: a rigid or mechanism mode is not "
+                "constrained")
+    if options.convex_start and first and factor.negative_pivots and rho2 > tolerance.stationary:
+        return INDEFINITE_START
+    return ""
+
+
+def _stop(result: SolveResult, x: np.ndarray, energy: float, reason: str) -> SolveResult:
+    """End an unconverged solve at ``x`` (the energy is recorded once more, as final)."""
+    result.x, result.reason = x, reason
+    result.energy_history.append(energy)
+    return result
 
 
 def minimize(
@@ -255,6 +476,8 @@ def minimize(
     options: NewtonOptions | None = None,
 ) -> SolveResult:
     """Minimize ``problem.energy`` over ``x = T y + g`` starting from ``x0``.
+
+    The steps are those of the module's algorithm, numbered as there.
 
     Parameters
     ----------
@@ -277,130 +500,65 @@ def minimize(
     y = constraint.restrict(np.asarray(x0, dtype=float))
     x = constraint.expand(y)
     result = SolveResult(x=x, converged=False, iterations=0, reason="")
-    energy = problem.energy(x)
-    radius = np.inf
-    # The relaxation re-solves the membrane unknowns after every trial, so the trust
-    # region bounds only the others: it is a trust region for the reduced energy
-    # min_u E(u, w), whose Hessian (the Schur complement of the positive definite
-    # membrane block) has the same inertia as A.
-    relaxed = problem.relax(x, constraint)[0] if options.relax else np.array([], dtype=int)
+    energy, radius = problem.energy(x), np.inf
+    membrane = np.zeros(y.size, dtype=bool)
+    if options.relax:
+        membrane[problem.relax(x, constraint)[0]] = True
     for _ in range(options.max_iterations):
-        tic = time.perf_counter()
-        R, K = problem.linearize(x)
-        r, A = constraint.reduce(R), constraint.reduce_matrix(K)
-        result.timing["assembly"] += time.perf_counter() - tic
+        # 1. Linearize and factorize.
+        with _timed(result.timing, "assembly"):
+            R, K = problem.linearize(x)
+            r, A = constraint.reduce(R), constraint.reduce_matrix(K)
         result.iterations += 1
         result.energy_history.append(energy)
         if not (np.isfinite(energy) and np.all(np.isfinite(r))):
             result.reason = "non-finite energy or residual"
             return result
-        diag = np.abs(A.diagonal())
-        weights = np.where(diag > 0.0, diag, 1.0)
-        rho2 = float(np.sum(r**2 / weights))
-        norm = weights.copy()
-        norm[relaxed] = 0.0
+        weights = scaled_weights(A)
+        rho2, tolerance = float(np.sum(r**2 / weights)), Tolerance.at(energy, options)
         result.residual_history.append(rho2)
-        unit = max(abs(energy), options.energy_scale)
-        tolerance = options.energy_tol * unit
-        round_off = 1e3 * np.finfo(float).eps * unit
-        tic = time.perf_counter()
-        factor, mu, count = _factorize(A, weights, options)
-        result.factorizations += count
-        if factor is None:
-            result.timing["solve"] += time.perf_counter() - tic
-            result.reason = ("singular tangent: a rigid or mechanism mode is not "
-                             "constrained (no shift made it factorizable)")
-            return result
-        if mu and rho2 <= tolerance:
-            result.timing["solve"] += time.perf_counter() - tic
-            result.reason = ("singular tangent at a stationary point: a rigid or mechanism "
-                             "mode is not constrained")
-            return result
-        indefinite = factor.negative_pivots > 0
-        result.saddles += indefinite and rho2 <= tolerance
-        result.negative_eigenvalues = -1 if mu else factor.negative_pivots
-        if options.convex_start and indefinite and rho2 > tolerance and result.iterations == 1:
-            result.timing["solve"] += time.perf_counter() - tic
-            result.reason = INDEFINITE_START
-            return result
-        newton = None if indefinite else factor.solve(-r)
-        if indefinite:
-            directions = _curvature_directions(r, factor, weights, norm)
-            if not np.isfinite(radius):
-                # The first radius: the modified Newton step's length, or a small fraction
-                # of the energy's own scale at a stationary saddle, where that step vanishes
-                # (a unit energy norm when no scale is known).
-                length = float(np.sqrt(directions[0] @ (norm * directions[0])))
-                radius = max(length, 1e-3 * (np.sqrt(unit) if unit > 0.0 else 1.0))
-        result.timing["solve"] += time.perf_counter() - tic
-        if newton is not None:
-            decrement = float(-(r @ newton))
-            result.decrement_history.append(decrement)
-            if mu == 0.0 and decrement <= tolerance and rho2 <= tolerance:
-                # The converged pure Newton step is taken too: it costs nothing more and
-                # squares the remaining error.
-                x_new = constraint.expand(y + newton)
-                energy_new = problem.energy(x_new)
+        with _timed(result.timing, "solve"):
+            factor, mu, count = _factorize(A, weights, options)
+            result.factorizations += count
+            if reason := _refusal(factor, mu, rho2, tolerance, options, result.iterations == 1):
+                result.reason = reason
+                return result
+            result.saddles += factor.negative_pivots > 0 and rho2 <= tolerance.stationary
+            result.negative_eigenvalues = -1 if mu else factor.negative_pivots
+            model = QuadraticModel.at(r, A, factor, weights, np.where(membrane, 0.0, weights))
+        # 2. Convergence test, at a positive definite unshifted tangent.
+        if not model.indefinite:
+            result.decrement_history.append(decrement := float(-(r @ model.newton)))
+            if mu == 0.0 and tolerance.converged(decrement, rho2):
                 result.factor, result.factor_x = factor, x
-                if np.isfinite(energy_new) and energy_new <= energy + tolerance:
-                    x, energy = x_new, energy_new
+                final = _trial(problem, constraint, y, False, model.newton)
+                if tolerance.keeps_final_step(final[2], energy):
+                    _, x, energy = final
                 result.x, result.converged, result.reason = x, True, "converged"
                 result.energy_history.append(energy)
                 return result
-        # Trials at this factorization, the radius shrinking until one is accepted.
-        untruncated = newton is not None and np.isfinite(radius)
+        elif not np.isfinite(radius):
+            radius = first_radius(model, tolerance.unit)
+        # 3.-6. Trials at this factorization until one is accepted.
+        evaluate = partial(_trial, problem, constraint, y, options.relax)
+        full_newton = not model.indefinite and np.isfinite(radius)
         while True:
             result.radius_history.append(radius)
-            if indefinite:
-                p = _negative_curvature_step(A, r, directions, norm, radius)
-            elif untruncated:
-                p = newton
-            else:
-                p = _truncated(newton, norm, radius)
-            decrease = _model(A, r, p)
-            y_trial, x_trial, energy_trial = _trial(problem, constraint, y, p, options.relax)
-            actual = energy - energy_trial
-            if not np.isfinite(energy_trial):
-                ratio = -1.0
-            elif decrease <= round_off:
-                # Below round-off the energy cannot rank the trial: accept it unless it rises.
-                ratio = 1.0 if actual >= -round_off else -1.0
-            else:
-                ratio = actual / decrease
-            length = float(np.sqrt(p @ (norm * p)))
-            if untruncated:
-                untruncated = False
-                if not ratio > 0.75:
-                    continue
-                radius = max(radius, length)
-            elif ratio < 0.25:
-                radius = 0.25 * length
-            elif ratio > 0.75 and length >= 0.99 * radius:
-                radius = 2.0 * radius
-            if ratio > options.eta:
-                if ratio > options.extrapolate or (indefinite and ratio > 0.75):
-                    # The energy falls faster than the model says (a softening valley, as
-                    # near a fold), or along negative curvature, where the model has no
-                    # minimum: try multiples of the step before refactorizing.
-                    k = 2.0
-                    while k <= options.max_extrapolation:
-                        longer = _trial(problem, constraint, y, k * p, options.relax)
-                        if not longer[2] < energy_trial:
-                            break
-                        y_trial, x_trial, energy_trial = longer
-                        radius = max(radius, k * length)
-                        k *= 2.0
-                y, x, energy = y_trial, x_trial, energy_trial
-                result.x = x
-                result.negative_curvature_steps += indefinite
+            p = choose_step(model, radius, full_newton)
+            trial = evaluate(p)
+            ratio = reduction_ratio(energy, trial[2], model.decrease(p), tolerance.round_off)
+            radius = update_radius(radius, ratio, length := model.length(p), full_newton)
+            if ratio > (GOOD_RATIO if full_newton else options.eta):
                 break
-            if radius < options.min_radius * np.sqrt(unit):
-                result.x = x
-                result.energy_history.append(energy)
-                result.reason = (f"trust region collapsed (radius {radius:.3g}) with "
-                                 f"{factor.negative_pivots} negative tangent eigenvalues")
-                return result
-    result.x = x
-    result.energy_history.append(energy)
-    result.reason = f"no convergence in {options.max_iterations} iterations"
-    return result
+            if not full_newton and radius < options.min_radius * np.sqrt(tolerance.unit):
+                return _stop(result, x, energy,
+                             f"trust region collapsed (radius {radius:.3g}) with "
+                             f"{factor.negative_pivots} negative tangent eigenvalues")
+            full_newton = False
+        if ratio > options.extrapolate or (model.indefinite and ratio > GOOD_RATIO):
+            trial, radius = extrapolate(evaluate, p, trial, radius, length,
+                                        options.max_extrapolation)
+        y, x, energy = trial
+        result.x = x
+        result.negative_curvature_steps += model.indefinite
+    return _stop(result, x, energy, f"no convergence in {options.max_iterations} iterations")
