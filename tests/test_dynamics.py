@@ -30,7 +30,7 @@ from annulus.solve.dynamics import (
     smooth_step,
     smooth_step_inverse,
 )
-from annulus.solve.minimizer import NewtonOptions
+from annulus.solve.minimizer import NewtonOptions, Tolerance
 
 STEPS = np.array([1e-2, 1e-3, 1e-4])
 
@@ -164,9 +164,15 @@ def test_energy_balance_with_damping():
 
 def test_reused_factorization_gives_the_full_newton_result():
     """One factorization per step (the default reuse) reaches the states of full Newton, a
-    factorization per iteration, to the solver tolerance (measured 7e-8 relative over 0.3 s)."""
+    factorization per iteration, to the solver tolerance (measured 7e-8 relative over 0.3 s);
+    both end every step at the convergence test the static minimizer uses (Tolerance)."""
     full = _short_run("backward_euler", 5.0, reuse=1, inplane=False)
     reused = _short_run("backward_euler", 5.0, inplane=False)
+    newton = NewtonOptions(energy_scale=1e-6 * load_scene(None, SMALL).material.B)
+    for s in full + reused:
+        tolerance = Tolerance.at(s.solve.energy_history[-2], newton)
+        assert s.solve.converged
+        assert tolerance.converged(s.solve.decrement_history[-1], s.solve.residual_history[-1])
     assert all(s.solve.factorizations == s.solve.iterations for s in full)
     assert all(s.solve.factorizations == 1 and s.rejected == 0 for s in reused)
     assert sum(s.solve.iterations for s in reused) > len(reused)  # the factor was reused
