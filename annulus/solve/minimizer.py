@@ -10,7 +10,9 @@ an exact minimization over the membrane unknowns after every trial.  In the code
       1. Linearize.  Assemble the reduced residual r = T^T R and tangent A = T^T K T at
          y_k and factorize A once with its inertia, P^T A P = L D L^T
          (:func:`annulus.engine.linalg.factorize`); a singular A is shifted to
-         A + mu diag|A|, mu = 1e-10, 1e-9, ... (``_factorize``).
+         A + mu diag|A|, mu = 1e-10, 1e-9, ... (``_factorize``).  Stop, not converged,
+         if no shift helps, if A is singular at a stationary point, or (``convex_start``)
+         if the first A is indefinite at a non-stationary start.
       2. Test (:class:`Tolerance`).  If A is positive definite and unshifted and both the
          Newton decrement lambda^2 = -r.A^{-1} r and the scaled residual
          rho^2 = sum_i r_i^2 / |A_ii| are at most energy_tol max(|E|, energy_scale):
@@ -32,7 +34,8 @@ an exact minimization over the membrane unknowns after every trial.  In the code
          with ratio > ``extrapolate``, or with ratio > 3/4 at an indefinite A, is tried at
          2, 4, 8, ... times its length while the energy falls (:func:`extrapolate`);
          y_{k+1} is the lowest trial and Delta grows to its length.  Go to 1.
-         Rejected: stop if Delta < min_radius sqrt(unit) (the trust region collapsed),
+         Rejected: after the full Newton step, go to 3 for the step cut to the radius;
+         otherwise stop if Delta < min_radius sqrt(unit) (the trust region collapsed),
          else go to 3 with the same factorization.
     Stop: no convergence in max_iterations.
 
