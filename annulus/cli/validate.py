@@ -23,7 +23,6 @@ def _material(args: argparse.Namespace):
 
 def cylinder(args: argparse.Namespace) -> int:
     """Roll a 1 x 2 pi sheet into a unit cylinder (FvK; ``--kinematics exact``: :func:`roll`)."""
-
     from validation import cylinder as cases
     if args.kinematics == "exact":
         return roll(args)
@@ -58,7 +57,6 @@ def cylinder(args: argparse.Namespace) -> int:
 
 def roll(args: argparse.Namespace) -> int:
     """The geometrically exact roll of the cylinder sheet by ``--roll`` of 2 pi."""
-
     from validation import exact_roll
 
     material = _material(args)
@@ -80,7 +78,6 @@ def roll(args: argparse.Namespace) -> int:
 
 def cantilever(args: argparse.Namespace) -> int:
     """A clamped strip rolled by an end moment up to 2 pi (exact kinematics only)."""
-
     from validation import exact_roll
 
     if args.kinematics != "exact":
