@@ -116,17 +116,16 @@ def is_run_file(folder: Path, path: Path) -> bool:
     return (match["name"] if match else relative.name) in RUN_FILES
 
 
-def check_folder(path: Path, overwrite: bool) -> Path:
-    """Refuse a run folder that is a file, cannot be written, or holds another run.
+def check_writable(path: Path) -> Path:
+    """Refuse an output path that is a file or whose folder cannot be made or written.
 
-    Nothing is created: the folder is made by :func:`prepare_folder` once there is
-    something to write.
+    Nothing is created: the folder is made once there is something to write.
 
     Raises
     ------
     ValueError
-        If ``path`` is a file, the folder or its nearest existing parent is not a writable
-        folder, or it holds a ``result.json`` and ``overwrite`` is False.
+        If ``path`` is a file, or the folder or its nearest existing parent is not a
+        writable folder.
     """
     path = Path(path)
     if path.exists() and not path.is_dir():
@@ -143,6 +142,22 @@ def check_folder(path: Path, overwrite: bool) -> Path:
                          f"{err.strerror}") from None
     os.close(fd)
     os.unlink(probe)
+    return path
+
+
+def check_folder(path: Path, overwrite: bool) -> Path:
+    """Refuse a run folder that is a file, cannot be written, or holds another run.
+
+    Nothing is created: the folder is made by :func:`prepare_folder` once there is
+    something to write.
+
+    Raises
+    ------
+    ValueError
+        As :func:`check_writable`, or if the folder holds a ``result.json`` and
+        ``overwrite`` is False.
+    """
+    path = check_writable(path)
     if (path / "result.json").exists() and not overwrite:
         raise ValueError(f"output folder {path} holds another run; pass --overwrite to replace it")
     return path

@@ -449,7 +449,7 @@ def run_sweep(
         raise ValueError(f"workers must be >= 1, got {workers}")
     # A sweep folder holds no run of its own, so only whether it can be a writable folder is
     # checked (a file, a path under a file, a folder that cannot be written).
-    io.check_folder(out, overwrite=True)
+    io.check_writable(out)
     if not cases:
         raise ValueError("the sweep has no cases")
     scenes = expand({"case": list(cases)})

@@ -27,10 +27,11 @@ def _conditions(config) -> str:
 _START: dict = {}
 
 
-def pytest_sessionstart(session):
+@pytest.hookimpl(trylast=True)  # after pytest-randomly has drawn its seed
+def pytest_configure(config):
     # Taken before any test runs: dask sets the BLAS variables in the process that starts a
     # cluster, which says nothing about the BLAS the suite ran with.
-    _START["conditions"] = _conditions(session.config)
+    _START["conditions"] = _conditions(config)
 
 
 def pytest_report_header(config):

@@ -19,13 +19,13 @@ def _failures(label: str, failed: list[str]) -> int:
 def bench(args: argparse.Namespace) -> int:
     """Run the chosen study into ``--out``; exit 1 if a case failed or a check did not pass."""
     from ..bench import failed_cases, failed_runs, run_bench, run_elements, run_stress
-    from ..io import check_folder
+    from ..io import check_writable
 
     out = Path(args.out)
     with user_input():
         # A report folder holds no run of its own (and the element study continues from its
         # log there), so only whether it can be a writable folder is checked.
-        check_folder(out, overwrite=True)
+        check_writable(out)
     if args.elements:
         report = run_elements(out, quick=args.quick)
         print(f"{out}/elements.md written ({len(report['rows'])} cases)")

@@ -48,7 +48,7 @@ def make_figure(name: str, out: Path, size: Size = FULL, workers: int = 2,
     unknown = [n for n in names if n not in FIGURES]
     if unknown:
         raise ValueError(f"unknown figure {name!r}; choose one of {choices()}")
-    io.check_folder(Path(out), overwrite=True)  # figures and their runs' folder: no run of its own
+    io.check_writable(Path(out))  # the figures' and their runs' folder, not a run's own
     tic = time.perf_counter()
     scenes = []
     for n in names:
