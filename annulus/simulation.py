@@ -60,6 +60,7 @@ def _step_record(step: Step, measured: dict, copies: int) -> dict:
         "cutbacks": step.cutbacks,
         "negative_curvature_steps": step.solve.negative_curvature_steps,
         "factorizations": step.factorizations,
+        "krylov_iterations": step.krylov_iterations,
         "snap": step.snap,
         "energy_total": copies * step.solve.energy,
         "energy_before": copies * step.energy_before if step.snap else None,
@@ -128,10 +129,10 @@ class RunRecord:
     Notes
     -----
     ``timing`` holds ``wall_s`` (of every process of the run), ``unknowns``,
-    ``factorizations`` and ``newton_iterations`` (totals over the steps' records, the
-    rejected time steps' ``rejected_factorizations`` and ``rejected_iterations`` and the
-    hand-off's counts included) and ``peak_rss_mb`` (the largest resident memory of any
-    process of the run, ``ru_maxrss``).
+    ``factorizations``, ``newton_iterations`` and ``krylov_iterations`` (totals over the
+    steps' records, the rejected time steps' ``rejected_factorizations`` and
+    ``rejected_iterations`` and the hand-off's counts included) and ``peak_rss_mb`` (the
+    largest resident memory of any process of the run, ``ru_maxrss``).
     """
 
     def __init__(self, scene: Scene, folder: Path, unknowns: int, resumed: dict | None = None,
@@ -149,7 +150,7 @@ class RunRecord:
         self.previous_wall = timing["wall_s"]
         self.previous_rss = timing.get("peak_rss_mb", 0.0)
         self.unknowns = int(unknowns)
-        self.work = {"factorizations": 0, "newton_iterations": 0}
+        self.work = {"factorizations": 0, "newton_iterations": 0, "krylov_iterations": 0}
         for step in [*self.data["steps"], self.data.get("handoff") or {}]:
             self._count(step)
         self.text = io.RecordText()
@@ -159,6 +160,7 @@ class RunRecord:
                                         + step.get("rejected_factorizations", 0))
         self.work["newton_iterations"] += (step.get("newton_iterations", 0)
                                            + step.get("rejected_iterations", 0))
+        self.work["krylov_iterations"] += step.get("krylov_iterations", 0)
 
     @property
     def steps(self) -> list[dict]:

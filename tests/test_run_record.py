@@ -29,6 +29,7 @@ def _totals(record: dict) -> dict:
                               for s in parts),
         "newton_iterations": sum(s.get("newton_iterations", 0) + s.get("rejected_iterations", 0)
                                  for s in parts),
+        "krylov_iterations": sum(s.get("krylov_iterations", 0) for s in parts),
     }
 
 
@@ -41,10 +42,11 @@ def test_timing_counts_the_runs_work(tmp_path, keys):
     timing = json.loads((tmp_path / "run" / "result.json").read_text())["timing"]
     assert timing == record["timing"]
     assert set(timing) == {"wall_s", "unknowns", "factorizations", "newton_iterations",
-                           "peak_rss_mb"}
+                           "krylov_iterations", "peak_rss_mb"}
     setup = discretize(scene)
     assert timing["unknowns"] == free_unknowns(setup) < setup.space.size
-    assert {k: timing[k] for k in ("factorizations", "newton_iterations")} == _totals(record)
+    assert {k: timing[k] for k in ("factorizations", "newton_iterations",
+                                   "krylov_iterations")} == _totals(record)
     assert timing["factorizations"] >= len(record["steps"]) > 0
     # the process has at least loaded numpy and scikit-fem: tens of MB, and below 64 GB
     assert 20.0 < timing["peak_rss_mb"] < 64e3

@@ -51,12 +51,14 @@ def test_newton_reaches_a_minimum_through_an_indefinite_tangent():
     """Near x = 0 the tangent is negative definite; every step lowers the energy."""
     problem = Quartic(3)
     constraint = Constraints(3).build()
-    result = minimize(problem, np.array([0.1, -0.2, 0.05]), constraint)
+    # Without the inexact steps of a held factorization, one factorization per iteration
+    # shows that no shift ladder was climbed.
+    result = minimize(problem, np.array([0.1, -0.2, 0.05]), constraint,
+                      NewtonOptions(krylov_iterations=0))
     assert result.converged and result.negative_eigenvalues == 0
     assert np.allclose(np.abs(result.x), 1.0, atol=1e-10)
     assert result.negative_curvature_steps > 0
     assert np.all(np.diff(result.energy_history) <= 1e-15)
-    # One factorization per iteration: no shift ladder.
     assert result.factorizations == result.iterations
 
 

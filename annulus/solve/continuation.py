@@ -163,6 +163,9 @@ class Step:
     factorizations : int
         Factorizations of the reduced tangent spent on this step, cut-back attempts and
         the predictor included.
+    krylov_iterations : int
+        Conjugate-gradient iterations spent on this step's inexact Newton steps, cut-back
+        attempts included.
     path : PathState
         What a resumed path needs to continue after this step.
     """
@@ -174,6 +177,7 @@ class Step:
     snap: bool = False
     energy_before: float = float("nan")
     factorizations: int = 0
+    krylov_iterations: int = 0
     path: PathState | None = None
 
     @property
@@ -225,7 +229,8 @@ class PathFailure(RuntimeError):
 
 def _prepend(first: SolveResult, then: SolveResult) -> None:
     """Count ``first`` (a solve continued by ``then``) into ``then``: one solve of the step."""
-    for name in ("iterations", "factorizations", "negative_curvature_steps", "saddles"):
+    for name in ("iterations", "factorizations", "krylov_iterations", "negative_curvature_steps",
+                 "saddles"):
         setattr(then, name, getattr(first, name) + getattr(then, name))
     for name in ("energy_history", "residual_history", "decrement_history", "radius_history"):
         setattr(then, name, getattr(first, name) + getattr(then, name))
@@ -280,7 +285,7 @@ def follow(
         factor = factorize(constraints[-1].reduce_matrix(problem.linearize(start.factor_state)[1]),
                            inertia=False)
     steps: list[Step] = []
-    cutbacks, spent, overshoots = 0, resumed, 0
+    cutbacks, spent, overshoots, krylov = 0, resumed, 0, 0
     stops = sorted(v for v in (*options.stops, load_max) if v > loads[-1])
     while loads[-1] < load_max * (1 - 1e-12):
         load = min(loads[-1] + increment, next(v for v in stops if v > loads[-1] + 1e-15))
@@ -288,8 +293,8 @@ def follow(
         spent += factor is None
         guess = predict(problem, states, loads, constraints, load, new, factor)
         probe = overshoots < options.overshoot_cuts and increment > options.min_step
-        result = minimize(problem, guess, new, probe_newton if probe else newton)
-        spent += result.factorizations
+        result = minimize(problem, guess, new, probe_newton if probe else newton, factor)
+        spent, krylov = spent + result.factorizations, krylov + result.krylov_iterations
         if result.reason == INDEFINITE_START:
             # The prediction overshot the followed basin (a large increment on a curved
             # path).  The descent from there would jump to whichever minimum it finds
@@ -304,8 +309,8 @@ def follow(
             # overshoot cuts, or the minimum has become a saddle at this load): descend on
             # from where it stopped, as a slowly loaded sheet snaps.  A smaller increment
             # would only find the fold again, after cut-backs down to ``min_step``.
-            first, result = result, minimize(problem, result.x, new, snap_newton)
-            spent += result.factorizations
+            first, result = result, minimize(problem, result.x, new, snap_newton, factor)
+            spent, krylov = spent + result.factorizations, krylov + result.krylov_iterations
             _prepend(first, result)
         if not result.converged:
             if increment > options.min_step:
@@ -313,8 +318,8 @@ def follow(
                 cutbacks += 1
                 continue
             snap = True
-            result = minimize(problem, guess, new, snap_newton)
-            spent += result.factorizations
+            result = minimize(problem, guess, new, snap_newton, factor)
+            spent, krylov = spent + result.factorizations, krylov + result.krylov_iterations
             if not result.converged:
                 raise PathFailure(
                     f"no minimum found at load {load:.6g} after the fold: {result.reason}", steps
@@ -330,9 +335,9 @@ def follow(
         # each (about 1 GB per step on the full annulus at the 1 % mesh).
         factor, result.factor = result.factor, None
         path = PathState(list(states), list(loads), increment, result.factor_x)
-        step = Step(load, result.x, result, cutbacks, snap, energy_before, spent, path)
+        step = Step(load, result.x, result, cutbacks, snap, energy_before, spent, krylov, path)
         steps.append(step)
-        cutbacks, spent, overshoots = 0, 0, 0
+        cutbacks, spent, overshoots, krylov = 0, 0, 0, 0
         if on_step is not None:
             on_step(step)
     return steps

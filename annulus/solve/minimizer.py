@@ -8,13 +8,19 @@ an exact minimization over the membrane unknowns after every trial.  In the code
     Given the start y_0 and the radius Delta = inf:
     for k = 0, 1, ..., max_iterations - 1:
       1. Linearize.  Assemble the reduced residual r = T^T R and tangent A = T^T K T at
-         y_k and factorize A once with its inertia, P^T A P = L D L^T
-         (:func:`annulus.engine.linalg.factorize`); a singular A is shifted to
-         A + mu diag|A|, mu = 1e-10, 1e-9, ... (``_factorize``).  Stop, not converged,
-         if no shift helps, if A is singular at a stationary point, or (``convex_start``)
-         if the first A is indefinite at a non-stationary start.
-      2. Test (:class:`Tolerance`).  If A is positive definite and unshifted and both the
-         Newton decrement lambda^2 = -r.A^{-1} r and the scaled residual
+         y_k.  If a positive definite factorization F of a nearby tangent is held (the
+         ``preconditioner`` passed in, or this solve's last one), solve A p = -r by
+         conjugate gradients preconditioned by F (:func:`inexact_model`,
+         :mod:`annulus.solve.krylov`): if they reach the relative residual
+         sqrt(energy_tol) within krylov_iterations without meeting negative curvature,
+         and p would not pass the test of step 2, p is the Newton step; go to 3.
+         Otherwise factorize A once with its inertia, P^T A P = L D L^T
+         (:func:`annulus.engine.linalg.factorize`), and hold it if positive definite; a
+         singular A is shifted to A + mu diag|A|, mu = 1e-10, 1e-9, ... (``_factorize``).
+         Stop, not converged, if no shift helps, if A is singular at a stationary point,
+         or (``convex_start``) if the first A is indefinite at a non-stationary start.
+      2. Test (:class:`Tolerance`).  If A is factorized, positive definite and unshifted
+         and both the Newton decrement lambda^2 = -r.A^{-1} r and the scaled residual
          rho^2 = sum_i r_i^2 / |A_ii| are at most energy_tol max(|E|, energy_scale):
          take the Newton step (unless it raises E by more than that), stop: converged.
       3. Step (:func:`choose_step`).  A positive definite: the Newton step -A^{-1} r, cut
@@ -40,7 +46,10 @@ an exact minimization over the membrane unknowns after every trial.  In the code
     Stop: no convergence in max_iterations.
 
 Why these choices.  The radius starts infinite, so the common case (a positive definite
-tangent and full Newton steps) is plain Newton with one factorization per iteration.
+tangent and full Newton steps) is plain Newton.  Along a path of load steps the held
+factorization is the last step's certificate, so most iterations cost a few solves with
+its factors instead of a factorization, and a step costs about one factorization: the one
+that certifies its minimum (Nocedal & Wright 2006, sec. 7.1, inexact Newton).
 A saddle or a flat soft mode is left along a negative-curvature direction, by a step the
 ratio sizes, within the solve.  The full Newton step of step 3 is tried because after a
 snap the radius left by the descent is far below the Newton steps of the new basin, and
@@ -73,6 +82,7 @@ import scipy.sparse as sp
 
 from ..engine.constraints import AffineConstraint
 from ..engine.linalg import Factorization, factorize, modified_solve, negative_curvature_direction
+from .krylov import preconditioned_cg
 
 #: ``SolveResult.reason`` of a solve stopped by ``NewtonOptions.convex_start``.
 INDEFINITE_START = "indefinite tangent at a non-stationary start"
@@ -126,6 +136,12 @@ class NewtonOptions:
         :func:`annulus.solve.continuation.follow` prefers a shorter step to the descent.
     relax : bool
         Minimize over the membrane unknowns at every trial (``problem.relax``).
+    krylov_iterations : int
+        Conjugate-gradient iterations allowed on a held positive definite factorization
+        before the tangent is factorized anew (step 1 of the algorithm); 0 factorizes at
+        every iteration.  Each costs a product with the tangent and a solve with the held
+        factors: 1/40 of a SuperLU factorization on the sector at the 1 % mesh (13k
+        unknowns), 1/65 on the full annulus (318k), so 12 spend at most a third of one.
     """
 
     energy_tol: float = 1e-10
@@ -138,11 +154,25 @@ class NewtonOptions:
     max_extrapolation: float = 64.0
     relax: bool = True
     convex_start: bool = False
+    krylov_iterations: int = 12
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.eta < 0.25:
             # Below 1/4 every rejected step shrinks the radius (step 5 of the algorithm).
             raise ValueError(f"eta must be in [0, 1/4), got {self.eta}")
+        if self.krylov_iterations < 0:
+            raise ValueError(f"krylov_iterations must be >= 0, got {self.krylov_iterations}")
+
+    @property
+    def krylov_tol(self) -> float:
+        """Relative residual of an inexact Newton step: ``sqrt(energy_tol)``.
+
+        A step that solves ``A p = -r`` to relative residual ``tau`` leaves a Newton
+        decrement of about ``tau^2 lambda^2`` (plus the quadratic term of Newton's
+        method), so from ``lambda^2 <= |E|`` one such step meets the convergence test
+        when ``tau^2 <= energy_tol``.
+        """
+        return float(np.sqrt(self.energy_tol))
 
 
 @dataclass
@@ -159,6 +189,8 @@ class SolveResult:
         Iterations (assemblies of the tangent) taken.
     factorizations : int
         Factorizations of the reduced tangent (or of its shifted form) computed.
+    krylov_iterations : int
+        Conjugate-gradient iterations on held factorizations (step 1 of the algorithm).
     reason : str
         Why the solve stopped.
     energy_history, residual_history : list of float
@@ -189,6 +221,7 @@ class SolveResult:
     iterations: int
     reason: str
     factorizations: int = 0
+    krylov_iterations: int = 0
     energy_history: list[float] = field(default_factory=list)
     residual_history: list[float] = field(default_factory=list)
     decrement_history: list[float] = field(default_factory=list)
@@ -305,6 +338,9 @@ class QuadraticModel:
     modified, curvature : ndarray or None
         Of an indefinite ``A``: the modified Newton step ``-B^{-1} r`` and the unit
         (``||z||_S = 1``) negative-curvature direction ``z``, signed so that ``r.z <= 0``.
+    certified : bool
+        True when the steps come from a factorization of ``A`` itself (its inertia known);
+        False for an inexact Newton step from a held factorization (:func:`inexact_model`).
     """
 
     r: np.ndarray
@@ -313,6 +349,7 @@ class QuadraticModel:
     newton: np.ndarray | None = None
     modified: np.ndarray | None = None
     curvature: np.ndarray | None = None
+    certified: bool = True
 
     @classmethod
     def at(cls, r: np.ndarray, A: sp.spmatrix, factor: Factorization, weights: np.ndarray,
@@ -342,6 +379,25 @@ class QuadraticModel:
         """``p`` shortened to ``||p||_S = radius`` if it is longer."""
         length = self.length(p)
         return p * (radius / length) if length > radius else p
+
+
+def inexact_model(r: np.ndarray, A: sp.spmatrix, held: Factorization | None, norm: np.ndarray,
+                  tolerance: Tolerance, rho2: float, options: NewtonOptions,
+                  result: SolveResult) -> QuadraticModel | None:
+    """The model with an inexact Newton step ``A p = -r`` by CG preconditioned with ``held``.
+
+    None -- factorize ``A`` instead -- when no factorization is held, when CG meets
+    negative curvature or does not reach ``options.krylov_tol`` in
+    ``options.krylov_iterations``, and when the step would pass the convergence test,
+    which only a factorization of ``A`` itself can certify.
+    """
+    if held is None:
+        return None
+    solve = preconditioned_cg(A, -r, held.solve, options.krylov_tol, options.krylov_iterations)
+    result.krylov_iterations += solve.iterations
+    if not solve.converged or tolerance.converged(float(-(r @ solve.x)), rho2):
+        return None
+    return QuadraticModel(r, A, norm, newton=solve.x, certified=False)
 
 
 def first_radius(model: QuadraticModel, unit: float) -> float:
@@ -477,6 +533,7 @@ def minimize(
     x0: np.ndarray,
     constraint: AffineConstraint,
     options: NewtonOptions | None = None,
+    preconditioner: Factorization | None = None,
 ) -> SolveResult:
     """Minimize ``problem.energy`` over ``x = T y + g`` starting from ``x0``.
 
@@ -492,6 +549,10 @@ def minimize(
         Boundary conditions and ties.
     options : NewtonOptions, optional
         Tolerances and limits.
+    preconditioner : Factorization, optional
+        A positive definite factorization of a nearby reduced tangent (e.g. the previous
+        load step's ``SolveResult.factor``) to precondition the inexact Newton steps of
+        step 1 until the first fresh one replaces it.
 
     Returns
     -------
@@ -507,8 +568,9 @@ def minimize(
     membrane = np.zeros(y.size, dtype=bool)
     if options.relax:
         membrane[problem.relax(x, constraint)[0]] = True
+    held, mu = (preconditioner if options.krylov_iterations else None), 0.0
     for _ in range(options.max_iterations):
-        # 1. Linearize and factorize.
+        # 1. Linearize; an inexact Newton step from the held factorization, or factorize.
         with _timed(result.timing, "assembly"):
             R, K = problem.linearize(x)
             r, A = constraint.reduce(R), constraint.reduce_matrix(K)
@@ -520,19 +582,25 @@ def minimize(
         weights = scaled_weights(A)
         rho2, tolerance = float(np.sum(r**2 / weights)), Tolerance.at(energy, options)
         result.residual_history.append(rho2)
+        norm = np.where(membrane, 0.0, weights)
         with _timed(result.timing, "solve"):
-            factor, mu, count = _factorize(A, weights, options)
-            result.factorizations += count
-            if reason := _refusal(factor, mu, rho2, tolerance, options, result.iterations == 1):
-                result.reason = reason
-                return result
-            result.saddles += factor.negative_pivots > 0 and rho2 <= tolerance.stationary
-            result.negative_eigenvalues = -1 if mu else factor.negative_pivots
-            model = QuadraticModel.at(r, A, factor, weights, np.where(membrane, 0.0, weights))
-        # 2. Convergence test, at a positive definite unshifted tangent.
+            model = inexact_model(r, A, held, norm, tolerance, rho2, options, result)
+        if model is None:
+            with _timed(result.timing, "solve"):
+                factor, mu, count = _factorize(A, weights, options)
+                result.factorizations += count
+                if reason := _refusal(factor, mu, rho2, tolerance, options,
+                                      result.iterations == 1):
+                    result.reason = reason
+                    return result
+                result.saddles += factor.negative_pivots > 0 and rho2 <= tolerance.stationary
+                result.negative_eigenvalues = -1 if mu else factor.negative_pivots
+                model = QuadraticModel.at(r, A, factor, weights, norm)
+                held = held if factor.negative_pivots else factor
+        # 2. Convergence test, at a freshly factorized positive definite unshifted tangent.
         if not model.indefinite:
             result.decrement_history.append(decrement := float(-(r @ model.newton)))
-            if mu == 0.0 and tolerance.converged(decrement, rho2):
+            if model.certified and mu == 0.0 and tolerance.converged(decrement, rho2):
                 result.factor, result.factor_x = factor, x
                 final = _trial(problem, constraint, y, False, model.newton)
                 if tolerance.keeps_final_step(final[2], energy):
@@ -554,9 +622,10 @@ def minimize(
             if ratio > (GOOD_RATIO if full_newton else options.eta):
                 break
             if not full_newton and radius < options.min_radius * np.sqrt(tolerance.unit):
+                inertia = (f"{factor.negative_pivots} negative tangent eigenvalues"
+                           if model.certified else "an inexact Newton step")
                 return _stop(result, x, energy,
-                             f"trust region collapsed (radius {radius:.3g}) with "
-                             f"{factor.negative_pivots} negative tangent eigenvalues")
+                             f"trust region collapsed (radius {radius:.3g}) with {inertia}")
             full_newton = False
         if ratio > options.extrapolate or (model.indefinite and ratio > GOOD_RATIO):
             trial, radius = extrapolate(evaluate, p, trial, radius, length,
