@@ -1,5 +1,6 @@
 """The bench and stress machinery on tiny cases (timings are reported, never asserted)."""
 
+import json
 import time
 
 import pytest
@@ -79,3 +80,21 @@ def test_element_study_cases_and_report(tmp_path):
     assert "| 0.001 | dkt+P3 | 4x2 |" in text and "reference" in text
     elements._element_plots(report, tmp_path)
     assert (tmp_path / "elements.png").exists()
+
+
+def test_exact_bench_measures_both_kinematics_at_equal_unknowns(tmp_path):
+    """``annulus bench --exact --quick``: both sectors run the same path, at unknowns within
+    the step of one FvK mesh, and the ratio is that of their costs per iteration."""
+    from annulus.cli import main
+
+    assert main(["bench", "--exact", "--quick", "--out", str(tmp_path)]) == 0
+    report = json.loads((tmp_path / "exact.json").read_text())
+    exact, fvk = report["exact"], report["fvk"]
+    # One more FvK element per wavelength adds 25 * 3 n_r-ish unknowns: within 10 %.
+    assert abs(exact["unknowns"] - fvk["unknowns"]) < 0.1 * exact["unknowns"]
+    for r in (exact, fvk):
+        assert r["iterations"] > 0 and r["factorizations"] > 0 and r["steps"] > 0
+        assert r["per_iteration"] == pytest.approx(r["cpu"] / r["iterations"], rel=1e-12)
+    assert report["ratio"] == pytest.approx(exact["per_iteration"] / fvk["per_iteration"],
+                                            rel=1e-12)
+    assert "Exact over FvK per Newton iteration" in (tmp_path / "exact.md").read_text()

@@ -223,7 +223,8 @@ def path_ratio(elements_per_wavelength: int = 8, delta_max: float = 0.004,
     -------
     dict
         Per kinematics ``elements_per_wavelength``, ``unknowns``, ``steps``, ``iterations``,
-        ``linearize_calls``, ``cpu`` and ``per_iteration``; ``ratio`` of ``per_iteration``.
+        ``factorizations``, ``krylov_iterations``, ``linearize_calls``, ``cpu`` and
+        ``per_iteration``; ``ratio`` of ``per_iteration``.
     """
     exact = _setup("exact", elements_per_wavelength, delta_max=delta_max)
     if fvk_elements_per_wavelength is None:
@@ -247,6 +248,8 @@ def path_ratio(elements_per_wavelength: int = 8, delta_max: float = 0.004,
         out[name] = {"elements_per_wavelength": n,
                      "unknowns": int(setup.constraint(delta_max).T.shape[1]),
                      "steps": len(steps), "iterations": iterations,
+                     "factorizations": sum(step.factorizations for step in steps),
+                     "krylov_iterations": sum(step.krylov_iterations for step in steps),
                      "linearize_calls": len(calls), "cpu": cpu, "per_iteration": cpu / iterations}
     out["ratio"] = out["exact"]["per_iteration"] / out["fvk"]["per_iteration"]
     return out

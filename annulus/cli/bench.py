@@ -18,7 +18,7 @@ def _failures(label: str, failed: list[str]) -> int:
 
 def bench(args: argparse.Namespace) -> int:
     """Run the chosen study into ``--out``; exit 1 if a case failed or a check did not pass."""
-    from ..bench import failed_cases, failed_runs, run_bench, run_elements, run_stress
+    from ..bench import failed_cases, failed_runs, run_bench, run_elements, run_exact, run_stress
     from ..io import check_writable
 
     out = Path(args.out)
@@ -31,6 +31,10 @@ def bench(args: argparse.Namespace) -> int:
         print(f"{out}/elements.md written ({len(report['rows'])} cases)")
         return _failures("case", [f"{r.get('kind')} {r.get('bending')}+P{r.get('order')}: "
                                   f"{r['error']}" for r in report["rows"] if "error" in r])
+    if args.exact:
+        report = run_exact(out, quick=args.quick)
+        print(f"{out}/exact.md written: exact/FvK per Newton iteration {report['ratio']:.2f}")
+        return 0
     if args.stress:
         rows = run_stress(out, quick=args.quick)
         failed = failed_runs(rows)
@@ -48,14 +52,17 @@ def add(commands) -> None:
     """Add ``bench`` to the subcommands ``commands``."""
     parser = commands.add_parser(
         "bench", help="benchmarks: run time against error",
-        description="Run time against error (default), the stress matrix (--stress) or the "
-        "bending-element study (--elements). Exit code 1 if a case failed or a stress check "
-        "did not pass (the report names them).")
+        description="Run time against error (default), the stress matrix (--stress), the "
+        "bending-element study (--elements) or exact kinematics against FvK (--exact). Exit "
+        "code 1 if a case failed or a stress check did not pass (the report names them).")
     parser.add_argument("--quick", action="store_true", help="small cases (under 5 minutes)")
     study = parser.add_mutually_exclusive_group()
     study.add_argument("--stress", action="store_true",
                        help="the stress matrix (docs/robustness.md)")
     study.add_argument("--elements", action="store_true",
                        help="the bending-element study (docs/elements.md)")
+    study.add_argument("--exact", action="store_true",
+                       help="CPU per Newton iteration, exact against FvK at equal unknowns "
+                       "(docs/performance.md)")
     parser.add_argument("--out", default="bench", help="report folder")
     parser.set_defaults(handler=bench)

@@ -338,9 +338,11 @@ class QuadraticModel:
     modified, curvature : ndarray or None
         Of an indefinite ``A``: the modified Newton step ``-B^{-1} r`` and the unit
         (``||z||_S = 1``) negative-curvature direction ``z``, signed so that ``r.z <= 0``.
-    certified : bool
-        True when the steps come from a factorization of ``A`` itself (its inertia known);
-        False for an inexact Newton step from a held factorization (:func:`inexact_model`).
+    factor : Factorization or None
+        The factorization of ``A`` (or of its shifted form) the steps come from; None for
+        an inexact Newton step from a held factorization (:func:`inexact_model`).
+    shift : float
+        The shift ``mu`` of a singular ``A``'s factorization (0 when unshifted).
     """
 
     r: np.ndarray
@@ -349,18 +351,25 @@ class QuadraticModel:
     newton: np.ndarray | None = None
     modified: np.ndarray | None = None
     curvature: np.ndarray | None = None
-    certified: bool = True
+    factor: Factorization | None = None
+    shift: float = 0.0
 
     @classmethod
     def at(cls, r: np.ndarray, A: sp.spmatrix, factor: Factorization, weights: np.ndarray,
-           norm: np.ndarray) -> QuadraticModel:
+           norm: np.ndarray, shift: float = 0.0) -> QuadraticModel:
         """The model with the Newton step, or the two indefinite directions, of ``factor``."""
         if not factor.negative_pivots:
-            return cls(r, A, norm, newton=factor.solve(-r))
+            return cls(r, A, norm, newton=factor.solve(-r), factor=factor, shift=shift)
         modified = modified_solve(factor, -r, floor=1e-8 * weights.max())
         z = negative_curvature_direction(factor, weights)
         z /= np.sqrt(z @ (norm * z))
-        return cls(r, A, norm, modified=modified, curvature=-z if r @ z > 0.0 else z)
+        return cls(r, A, norm, modified=modified, curvature=-z if r @ z > 0.0 else z,
+                   factor=factor, shift=shift)
+
+    @property
+    def certified(self) -> bool:
+        """True when the steps come from a factorization of ``A`` itself (inertia known)."""
+        return self.factor is not None
 
     @property
     def indefinite(self) -> bool:
@@ -397,7 +406,23 @@ def inexact_model(r: np.ndarray, A: sp.spmatrix, held: Factorization | None, nor
     result.krylov_iterations += solve.iterations
     if not solve.converged or tolerance.converged(float(-(r @ solve.x)), rho2):
         return None
-    return QuadraticModel(r, A, norm, newton=solve.x, certified=False)
+    return QuadraticModel(r, A, norm, newton=solve.x)
+
+
+def factorized_model(r: np.ndarray, A: sp.spmatrix, weights: np.ndarray, norm: np.ndarray,
+                     rho2: float, tolerance: Tolerance, options: NewtonOptions,
+                     result: SolveResult) -> tuple[QuadraticModel | None, str]:
+    """The model of ``A``'s own factorization (shifted if singular), or why the solve stops.
+
+    Counts the factorizations, saddles and the inertia into ``result``.
+    """
+    factor, mu, count = _factorize(A, weights, options)
+    result.factorizations += count
+    if reason := _refusal(factor, mu, rho2, tolerance, options, result.iterations == 1):
+        return None, reason
+    result.saddles += factor.negative_pivots > 0 and rho2 <= tolerance.stationary
+    result.negative_eigenvalues = -1 if mu else factor.negative_pivots
+    return QuadraticModel.at(r, A, factor, weights, norm, mu), ""
 
 
 def first_radius(model: QuadraticModel, unit: float) -> float:
@@ -568,7 +593,7 @@ def minimize(
     membrane = np.zeros(y.size, dtype=bool)
     if options.relax:
         membrane[problem.relax(x, constraint)[0]] = True
-    held, mu = (preconditioner if options.krylov_iterations else None), 0.0
+    held = preconditioner if options.krylov_iterations else None
     for _ in range(options.max_iterations):
         # 1. Linearize; an inexact Newton step from the held factorization, or factorize.
         with _timed(result.timing, "assembly"):
@@ -585,23 +610,18 @@ def minimize(
         norm = np.where(membrane, 0.0, weights)
         with _timed(result.timing, "solve"):
             model = inexact_model(r, A, held, norm, tolerance, rho2, options, result)
-        if model is None:
-            with _timed(result.timing, "solve"):
-                factor, mu, count = _factorize(A, weights, options)
-                result.factorizations += count
-                if reason := _refusal(factor, mu, rho2, tolerance, options,
-                                      result.iterations == 1):
+            if model is None:
+                model, reason = factorized_model(r, A, weights, norm, rho2, tolerance, options,
+                                                 result)
+                if reason:
                     result.reason = reason
                     return result
-                result.saddles += factor.negative_pivots > 0 and rho2 <= tolerance.stationary
-                result.negative_eigenvalues = -1 if mu else factor.negative_pivots
-                model = QuadraticModel.at(r, A, factor, weights, norm)
-                held = held if factor.negative_pivots else factor
-        # 2. Convergence test, at a freshly factorized positive definite unshifted tangent.
+                held = held if model.indefinite else model.factor
+        # 2. Convergence test, at a factorized positive definite unshifted tangent.
         if not model.indefinite:
             result.decrement_history.append(decrement := float(-(r @ model.newton)))
-            if model.certified and mu == 0.0 and tolerance.converged(decrement, rho2):
-                result.factor, result.factor_x = factor, x
+            if model.certified and not model.shift and tolerance.converged(decrement, rho2):
+                result.factor, result.factor_x = model.factor, x
                 final = _trial(problem, constraint, y, False, model.newton)
                 if tolerance.keeps_final_step(final[2], energy):
                     _, x, energy = final
@@ -622,7 +642,7 @@ def minimize(
             if ratio > (GOOD_RATIO if full_newton else options.eta):
                 break
             if not full_newton and radius < options.min_radius * np.sqrt(tolerance.unit):
-                inertia = (f"{factor.negative_pivots} negative tangent eigenvalues"
+                inertia = (f"{model.factor.negative_pivots} negative tangent eigenvalues"
                            if model.certified else "an inexact Newton step")
                 return _stop(result, x, energy,
                              f"trust region collapsed (radius {radius:.3g}) with {inertia}")
