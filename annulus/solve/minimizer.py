@@ -47,9 +47,9 @@ an exact minimization over the membrane unknowns after every trial.  In the code
 
 Why these choices.  The radius starts infinite, so the common case (a positive definite
 tangent and full Newton steps) is plain Newton.  Along a path of load steps the held
-factorization is the last step's certificate, so most iterations cost a few solves with
-its factors instead of a factorization, and a step costs about one factorization: the one
-that certifies its minimum (Nocedal & Wright 2006, sec. 7.1, inexact Newton).
+factorization is the last step's certificate, so many iterations cost a few solves with
+its factors instead of a factorization (inexact Newton, Nocedal & Wright 2006, sec. 7.1);
+the factorization that certifies a converged state is never skipped.
 A saddle or a flat soft mode is left along a negative-curvature direction, by a step the
 ratio sizes, within the solve.  The full Newton step of step 3 is tried because after a
 snap the radius left by the descent is far below the Newton steps of the new basin, and
