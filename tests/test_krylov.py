@@ -97,3 +97,19 @@ def test_krylov_iterations_must_not_be_negative():
     """A negative iteration budget is refused with its value."""
     with pytest.raises(ValueError, match="krylov_iterations must be >= 0, got -1"):
         NewtonOptions(krylov_iterations=-1)
+
+
+def test_the_sector_path_with_inexact_steps_matches_a_factorization_per_iteration():
+    """``python -m validation.inexact_newton`` on a short coarse path: the same steps, m and
+    alpha_in (to the convergence tolerance), with fewer factorizations."""
+    from validation.inexact_newton import path_counts
+
+    full = path_counts("fvk", 8, 0.005, krylov_iterations=0)
+    reused = path_counts("fvk", 8, 0.005)
+    assert full["cg"] == 0 and full["factorizations"] >= full["newton"]
+    assert reused["cg"] > 0 and reused["factorizations"] < full["factorizations"]
+    assert (reused["steps"], reused["m"]) == (full["steps"], full["m"])
+    # Both end at states with lambda^2 <= 1e-10 |E|: energies within about that, angles
+    # within sqrt of it (a quadratic minimum), with a factor 10 for the two solves' sum.
+    assert abs(reused["energy"] - full["energy"]) <= 10 * 1e-10 * abs(full["energy"])
+    assert abs(reused["alpha_in"] - full["alpha_in"]) <= 10 * 1e-5 * full["alpha_in"]
