@@ -224,7 +224,10 @@ def ring_points(setup, x: np.ndarray, radius: float,
     tangent : ndarray, shape (3, n)
         ``∂φ/∂θ``, of length ``radius`` for an unstrained circle.
     """
-    inner, outer = setup.radii[0], setup.radii[-1] * np.cos(setup.angle / (2 * setup.columns))
+    # The outer rim is a polygon: its chords' midpoints lie at r cos(half a column); a
+    # circle touching them is on the boundary to rounding, so keep 1e-9 inside.
+    inner = setup.radii[0]
+    outer = setup.radii[-1] * np.cos(setup.angle / (2 * setup.columns)) * (1 - 1e-9)
     if not inner <= radius <= outer:
         raise ValueError(f"the circle r = {radius:g} leaves the mesh, which holds the circles "
                          f"{inner:g} <= r <= {outer:.6g} (its outer rim is a polygon)")
@@ -486,6 +489,10 @@ def make(out: Path, size: Size) -> dict:
         f"{max(s['chord_at_paper'] for s in samples):.2g}",
         "−⟨κ²⟩h²/24 of the ring just inside the rim (chord shorter than arc): what the "
         "paper's node measure reads on a ring curved like ours with no strain at all"))
+    if exact:  # the circles at fixed depths below the rim, each over all samples
+        depth = {d: np.array([s["circle"]["depths"][d] for s in samples]) for d in RING_DEPTHS}
+        fits["depths"] = {d: {**_fit(x, np.abs(v)), "compressed": int(np.sum(v < 0))}
+                          for d, v in depth.items()}
     data = {"samples": samples, "fit": _fit(x, np.array([s["y"] for s in samples])),
             "fit_fvk": fits["fvk"], "fits": fits,
             "paper_measure": "length" if exact else "bond",
