@@ -422,7 +422,9 @@ def make(out: Path, size: Size) -> dict:
     # The strain the energy sees: FvK's hoop strain, or the Green strain in exact mode.
     own = "Green hoop strain, outermost element ring" if exact else "FvK hoop strain"
     # key: (sample key, its sign's key or None when signed, table label, legend label)
-    series = {"fvk": ("y_fvk", "sign_fvk", own, own)}
+    series = {} if exact else {"bond": ("y", "sign_bond", "bond length",
+                                        "bond length (paper's measure)")}
+    series["fvk"] = ("y_fvk", "sign_fvk", own, own)
     if exact:
         series["length"] = ("length", None, "node ring's circle, length strain",
                             "length strain of the node ring's material circle "
@@ -431,15 +433,15 @@ def make(out: Path, size: Size) -> dict:
                                 f"node ring's circle, bond length at spacing {PAPER_SPACING:g}",
                                 f"bond length at spacing {PAPER_SPACING:g} on that circle "
                                 "(paper's measure)")
-    else:
-        series["bond"] = ("y", "sign_bond", "bond length", "bond length (paper's measure)")
     values = {key: np.array([s[k] * (s[sign] if sign else 1.0) for s in samples])
               for key, (k, sign, _, _) in series.items()}
     fits = {key: _fit(x, np.abs(v)) for key, v in values.items()}
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5.5, 4.5))
     xs = np.geomspace(x.min() / 1.5, x.max() * 1.5, 20)
-    for (key, (_, _, _, label)), marker in zip(series.items(), "sod", strict=False):
+    markers = {"bond": "o", "fvk": "s", "length": "o", "bond_paper": "d"}
+    for key, (_, _, _, label) in series.items():
+        marker = markers[key]
         fit, v = fits[key], values[key]
         (dots,) = ax.loglog(x, np.abs(v), marker, mfc="none", label=label)
         ax.loglog(x[v < 0], -v[v < 0], marker, color=dots.get_color())
