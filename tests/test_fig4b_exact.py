@@ -168,3 +168,30 @@ def test_crossings_split_the_circle_into_single_elements(sector):
     n_terms = 16 * breaks.size
     assert eight["green"] == pytest.approx(sixteen["green"], abs=10 * n_terms * EPS)
     assert eight["length"] == pytest.approx(sixteen["length"], abs=10 * n_terms * EPS)
+
+
+def test_depth_profile_of_a_radial_dilation(flat):
+    """φ = (1 + b(r² - r₀²)) X strains the circle r by b(r² - r₀²): zero at r₀, peak deepest."""
+    b, r0 = 0.01, 1.47
+
+    def field(p):
+        r2 = p[0] ** 2 + p[1] ** 2
+        g = b * (r2 - r0**2)
+        value = np.vstack([g * p, np.zeros(p.shape[1])])
+        grad = np.zeros((3, 2, p.shape[1]))
+        hess = np.zeros((3, 2, 2, p.shape[1]))
+        for i in range(2):
+            for j in range(2):
+                grad[i, j] = (i == j) * g + 2 * b * p[i] * p[j]
+                for k in range(2):
+                    hess[i, j, k] = 2 * b * ((i == j) * p[k] + (i == k) * p[j] + (j == k) * p[i])
+        return value, grad, hess
+
+    profile = fig4b.depth_profile(flat, flat.space.interpolate(field), step=2e-3,
+                                  deepest=0.05)
+    radius = 1.5 - np.array(profile["depth"])
+    # A cubic field, interpolated exactly: each circle's strain to rounding (n eps, n terms).
+    assert np.allclose(profile["length"], b * (radius**2 - r0**2), rtol=0, atol=1e-12)
+    # Linear interpolation across one 2e-3 step of a quadratic: off by (step²/8) g''/g' ~ 4e-7.
+    assert profile["zero_depth"] == pytest.approx(1.5 - r0, abs=2e-6)
+    assert profile["peak_depth"] == pytest.approx(0.05) and profile["peak"] < 0 < profile["rim"]

@@ -371,7 +371,38 @@ def circle_measures(record: dict) -> dict:
     return {"node_ring": material_circle(setup, x, float(setup.radii[j])),
             "depths": {d: material_circle(setup, x, 1 + w - d, spacings=())["length"]
                        for d in RING_DEPTHS},
+            "profile": depth_profile(setup, x),
             "bond_mesh": bond_mesh, "imperfection_part": bond_flat - bond_mesh}
+
+
+def depth_profile(setup, x: np.ndarray, step: float = 1e-3, deepest: float = 0.1) -> dict:
+    """The length strain of the material circles from the rim inward (the rim's boundary layer).
+
+    Circles every ``step`` of depth below the outer rim down to ``deepest`` (at most half the
+    width); the shallowest lies just inside the rim's polygon.  The free rim is stretched and
+    the circles below it compressed: the profile crosses zero at ``zero_depth`` (linear
+    interpolation; None if it does not change sign) and is most compressed, ``peak``, at
+    ``peak_depth``.
+
+    Returns
+    -------
+    dict
+        ``depth`` and ``length`` (lists), ``rim`` (the shallowest circle's), ``zero_depth``,
+        ``peak``, ``peak_depth``.
+    """
+    w = setup.scene.w
+    outer = setup.radii[-1] * np.cos(setup.angle / (2 * setup.columns)) * (1 - 2e-9)
+    radii = np.minimum(1 + w - np.arange(step, min(deepest, w / 2) + step / 2, step), outer)
+    depth = 1 + w - radii
+    length = np.array([material_circle(setup, x, r, spacings=())["length"] for r in radii])
+    k = int(np.argmin(length))
+    negative = np.flatnonzero((length[:-1] >= 0) & (length[1:] < 0))
+    zero = None
+    if negative.size:
+        i = negative[0]
+        zero = float(depth[i] + length[i] / (length[i] - length[i + 1]) * (depth[i + 1] - depth[i]))
+    return {"depth": depth.tolist(), "length": length.tolist(), "rim": float(length[0]),
+            "zero_depth": zero, "peak": float(length[k]), "peak_depth": float(depth[k])}
 
 
 def _fit(x: np.ndarray, y: np.ndarray) -> dict:
@@ -417,6 +448,7 @@ def make(out: Path, size: Size) -> dict:
             sample["circle"] = circle_measures(record)
             ring = sample["circle"]["node_ring"]
             sample["length"], sample["bond_paper"] = ring["length"], ring["bond"][PAPER_SPACING]
+            sample["peak"] = sample["circle"]["profile"]["peak"]
         samples.append(sample)
     x = np.array([s["x"] for s in samples])
     # The strain the energy sees: FvK's hoop strain, or the Green strain in exact mode.
@@ -429,6 +461,8 @@ def make(out: Path, size: Size) -> dict:
         series["length"] = ("length", None, "node ring's circle, length strain",
                             "length strain of the node ring's material circle "
                             "(paper's measure, no chord error)")
+        series["peak"] = ("peak", None, "most compressed circle below the rim",
+                          "most compressed material circle below the rim")
         series["bond_paper"] = ("bond_paper", None,
                                 f"node ring's circle, bond length at spacing {PAPER_SPACING:g}",
                                 f"bond length at spacing {PAPER_SPACING:g} on that circle "
@@ -439,7 +473,7 @@ def make(out: Path, size: Size) -> dict:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5.5, 4.5))
     xs = np.geomspace(x.min() / 1.5, x.max() * 1.5, 20)
-    markers = {"bond": "o", "fvk": "s", "length": "o", "bond_paper": "d"}
+    markers = {"bond": "o", "fvk": "s", "length": "o", "peak": "^", "bond_paper": "d"}
     for key, (_, _, _, label) in series.items():
         marker = markers[key]
         fit, v = fits[key], values[key]
@@ -465,6 +499,8 @@ def make(out: Path, size: Size) -> dict:
             "holds small" if key == "bond" else
             "chord part removed: Gauss quadrature of |∂φ/∂θ| against the stress-free circle"
             if key == "length" else
+            "the compression peak of the rim's boundary layer (fig4b.depth_profile)"
+            if key == "peak" else
             "chord part included, as the paper's nodes carry it")
         comparison += [
             row(f"slope ({label})", 1.0, f"{fit['slope']:.3g} ± {fit['slope_err']:.2g}",
