@@ -150,14 +150,16 @@ def _element_quintics(setup, x: np.ndarray, cells: np.ndarray) -> tuple:
     """The displacement of state ``x`` on elements ``cells`` as quintics in local coordinates.
 
     scikit-fem's Argyris basis (``ElementGlobal``) evaluates a power basis in global
-    coordinates through an inverted Vandermonde matrix of condition number about 1e13 on
-    the 24-per-wavelength mesh, so values read through it carry errors of order 1e-7 (their
-    spread between the elements of one vertex), the size of the hoop strain measured here.
-    This rebuilds each element's quintic from its 21 DOFs (values, first and second
-    derivatives at the vertices, normal derivatives at the edge midpoints, with the normals of
+    coordinates through an inverted Vandermonde matrix of condition number up to about 5e12
+    on the 24-per-wavelength mesh: on the final state of Fig. 5's sample there, the field it
+    evaluates jumps across element edges by up to 2e-6 in value and 4e-6 in gradient
+    (median 6e-7), the size of the hoop strain measured here pointwise, although the jumps
+    average out along a circle (circle strains from it and from this agree to 1e-9).  This
+    rebuilds each element's quintic from its 21 DOFs (values, first and second derivatives
+    at the vertices, normal derivatives at the edge midpoints, with the normals of
     :meth:`~annulus.engine.exact.ExactSpace.facet_normals`) in the coordinates
     ``ξ = (X - centroid)/s``, ``s`` the longest edge, where the 21 x 21 system is well
-    conditioned.
+    conditioned (condition number about 1e4), so the field read is C¹ to rounding.
 
     Returns
     -------
