@@ -128,7 +128,7 @@ _MONOMIALS = [(p, d - p) for d in range(6) for p in range(d, -1, -1)]
 #: with mesh edges, where the field is one quintic): the arc-length integrand is smooth there.
 RING_GAUSS_POINTS = 8
 #: Depths below the outer rim of the material circles of :func:`ring_depth_series`.
-RING_DEPTHS = (0.01, 0.02, 0.04, 0.08)
+RING_DEPTHS = (0.01, 0.02, 0.04, 0.08, 0.16)
 #: Node spacings of the bond-length measure in :func:`material_circle`: the paper's 0.01
 #: with half and twice it, to show the chord part's ``h²`` law.
 BOND_SPACINGS = (0.02, PAPER_SPACING, 0.005)
@@ -473,7 +473,8 @@ def make(out: Path, size: Size) -> dict:
               for key, (k, sign, _, _) in series.items()}
     fits = {key: _fit(x, np.abs(v)) for key, v in values.items()}
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(5.5, 4.5))
+    fig = plt.figure(figsize=(6.0, 6.5))
+    ax = fig.add_axes((0.13, 0.42, 0.83, 0.52))  # the legend goes below, in the figure
     xs = np.geomspace(x.min() / 1.5, x.max() * 1.5, 20)
     markers = {"bond": "o", "fvk": "s", "length": "o", "peak": "^", "bond_paper": "d"}
     for key, (_, _, _, label) in series.items():
@@ -489,8 +490,7 @@ def make(out: Path, size: Size) -> dict:
     ax.set_xlabel(r"$m^2 t^2/(1+w)^2$")
     ax.set_ylabel(r"$|\epsilon_{\theta\theta}^{\rm resid}|$ (filled: compressed)")
     ax.set_title(f"Residual hoop strain at the outer rim, Δ = {samples[0]['delta']:.3g}")
-    ax.legend(fontsize=6)
-    fig.tight_layout()
+    ax.legend(fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.13))
     comparison = []
     for key, (_, _, label, _) in series.items():
         fit = fits[key]
