@@ -9,6 +9,10 @@ inside the rim, which is the paper's measure ("change in azimuthal bond lengths 
 material circle slightly inside r = 1 + w").  Each sample also reports the curvature part
 of that bond measure (:func:`ring_measures`): the chord-versus-arc shortening its ring shows
 with no strain at all, on our mesh and at the paper's node spacing (docs/figures.md, Fig. 4b).
+In exact kinematics the paper's measure is taken on material circles of the reference sheet
+(:func:`material_circle`, :func:`circle_measures`, :func:`depth_profile`): their length
+strain without chord error, their bond strain at a given node spacing, and the profile of the
+rim's boundary layer (docs/hoop_strain.md).
 """
 
 from __future__ import annotations
