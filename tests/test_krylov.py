@@ -82,7 +82,8 @@ def test_a_held_factorization_saves_factorizations_and_keeps_the_certificate():
     held = factorize(near.linearize(x_near)[1])
     problem = Softening(n, 1.1)
     full = minimize(problem, x_near, constraint, NewtonOptions(krylov_iterations=0))
-    reused = minimize(problem, x_near, constraint, NewtonOptions(), preconditioner=held)
+    reused = minimize(problem, x_near, constraint, NewtonOptions(krylov_iterations=12),
+                      preconditioner=held)
     assert full.converged and reused.converged
     assert reused.negative_eigenvalues == 0  # certified by a factorization at the end
     assert reused.krylov_iterations > 0
@@ -105,7 +106,7 @@ def test_the_sector_path_with_inexact_steps_matches_a_factorization_per_iteratio
     from validation.inexact_newton import path_counts
 
     full = path_counts("fvk", 8, 0.005, krylov_iterations=0)
-    reused = path_counts("fvk", 8, 0.005)
+    reused = path_counts("fvk", 8, 0.005, krylov_iterations=12)
     assert full["cg"] == 0 and full["factorizations"] >= full["newton"]
     assert reused["cg"] > 0 and reused["factorizations"] < full["factorizations"]
     assert (reused["steps"], reused["m"]) == (full["steps"], full["m"])

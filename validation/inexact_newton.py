@@ -2,18 +2,18 @@
 
 ``python -m validation.inexact_newton`` follows the representative sector's path (``w = 1``,
 ``t = 6.67e-4``, ``mode 25``, one wavelength, Delta 0 -> 0.267) twice in this process, with
-``NewtonOptions(krylov_iterations=0)`` (a factorization at every iteration) and with the
-default, and prints per run the deterministic counts (steps, Newton iterations,
-factorizations, conjugate-gradient iterations), the CPU and wall seconds of the path
-(setup and output excluded) and the final energy and ``alpha_in``.  ``--kinematics exact``
-and ``--elements-per-wavelength N`` choose the sector; ``--delta-max`` shortens the path.
+``NewtonOptions(krylov_iterations=0)`` (a factorization at every iteration) and with 12
+conjugate-gradient iterations per inexact Newton step, and prints per run the
+deterministic counts (steps, Newton iterations, factorizations, conjugate-gradient
+iterations), the CPU and wall seconds of the path (setup and output excluded) and the
+final energy and ``alpha_in``.  ``--kinematics exact`` and ``--elements-per-wavelength N``
+choose the sector; ``--delta-max`` shortens the path.
 """
 
 from __future__ import annotations
 
 import argparse
 import time
-from dataclasses import replace
 
 from annulus.observe.measurements import measure
 from annulus.scenes import discretize
@@ -26,8 +26,8 @@ SCENE = {"w": 1.0, "t": 6.67e-4, "imperfection": "mode 25", "sector": 1}
 
 
 def path_counts(kinematics: str = "fvk", elements_per_wavelength: int = 24,
-                delta_max: float = 0.267, krylov_iterations: int | None = None) -> dict:
-    """Follow the sector's path with ``krylov_iterations`` (None: the default) and count it.
+                delta_max: float = 0.267, krylov_iterations: int = 12) -> dict:
+    """Follow the sector's path with ``krylov_iterations`` and count it.
 
     The path options and the energy floor are those of
     :meth:`annulus.scenes.inner_lame.InnerLame.follow`.
@@ -35,9 +35,8 @@ def path_counts(kinematics: str = "fvk", elements_per_wavelength: int = 24,
     scene = load_scene(None, {**SCENE, "kinematics": kinematics, "delta_max": delta_max,
                               "elements_per_wavelength": elements_per_wavelength})
     setup = discretize(scene)
-    newton = NewtonOptions(energy_scale=1e-6 * scene.material.B)
-    if krylov_iterations is not None:
-        newton = replace(newton, krylov_iterations=krylov_iterations)
+    newton = NewtonOptions(energy_scale=1e-6 * scene.material.B,
+                           krylov_iterations=krylov_iterations)
     options = PathOptions(first_step=scene.first_step, max_step=scene.max_step)
     cpu, wall = time.process_time(), time.perf_counter()
     steps = follow(setup.problem, setup.constraint, delta_max, setup.reference_state(),
@@ -74,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--delta-max", type=float, default=0.267)
     args = parser.parse_args(argv)
     rows = [path_counts(args.kinematics, args.elements_per_wavelength, args.delta_max, k)
-            for k in (0, None)]
+            for k in (0, 12)]
     print(markdown(rows))
     return 0
 

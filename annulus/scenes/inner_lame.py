@@ -34,6 +34,13 @@ from ..solve.minimizer import NewtonOptions
 from .rims import draw_onto_cylinder, slide_on_cylinder
 from .sheet import AnnularSheet
 
+#: Conjugate-gradient iterations of an inexact Newton step on the held factorization
+#: (``NewtonOptions.krylov_iterations``) per kinematics: they pay where a factorization
+#: costs most.  On the representative sector's whole path (``python -m
+#: validation.inexact_newton``, docs/performance.md) 12 take 22 % less CPU than a
+#: factorization at every iteration in exact kinematics and 12-18 % more in FvK.
+KRYLOV_ITERATIONS = {"fvk": 0, "exact": 12}
+
 
 class InnerLame(AnnularSheet):
     """The inner-Lamé scene: an :class:`AnnularSheet` whose inner rim is drawn in by Delta.
@@ -60,7 +67,8 @@ class InnerLame(AnnularSheet):
         scene = self.scene
         options = PathOptions(**{"first_step": scene.first_step, "max_step": scene.max_step,
                                  **path_options})
-        newton = NewtonOptions(energy_scale=1e-6 * scene.material.B)
+        newton = NewtonOptions(energy_scale=1e-6 * scene.material.B,
+                               krylov_iterations=KRYLOV_ITERATIONS[scene.kinematics])
         return follow(self.problem, self.constraint, scene.delta_max, self.reference_state(),
                       options, newton, on_step, start)
 

@@ -11,9 +11,10 @@ an exact minimization over the membrane unknowns after every trial.  In the code
          y_k.  If a positive definite factorization F of a nearby tangent is held (the
          ``preconditioner`` passed in, or this solve's last one), solve A p = -r by
          conjugate gradients preconditioned by F (:func:`inexact_model`,
-         :mod:`annulus.solve.krylov`): if they reach the relative residual
-         sqrt(energy_tol) within krylov_iterations without meeting negative curvature,
-         and p would not pass the test of step 2, p is the Newton step; go to 3.
+         :mod:`annulus.solve.krylov`) -- unless rho^2 (step 2) is within the tolerance,
+         where the test may pass: if they reach the relative residual sqrt(energy_tol)
+         within krylov_iterations without meeting negative curvature, p is the Newton
+         step; go to 3.
          Otherwise factorize A once with its inertia, P^T A P = L D L^T
          (:func:`annulus.engine.linalg.factorize`), and hold it if positive definite; a
          singular A is shifted to A + mu diag|A|, mu = 1e-10, 1e-9, ... (``_factorize``).
@@ -139,9 +140,10 @@ class NewtonOptions:
     krylov_iterations : int
         Conjugate-gradient iterations allowed on a held positive definite factorization
         before the tangent is factorized anew (step 1 of the algorithm); 0 factorizes at
-        every iteration.  Each costs a product with the tangent and a solve with the held
-        factors: 1/40 of a SuperLU factorization on the sector at the 1 % mesh (13k
-        unknowns), 1/65 on the full annulus (318k), so 12 spend at most a third of one.
+        every iteration (the default).  Each costs a product with the tangent and a solve
+        with the held factors: 1/30 to 1/40 of a SuperLU factorization on the FvK sector at
+        the 1 % mesh (13k unknowns), 1/65 on the full annulus (318k).  Whether they pay
+        depends on how many a step needs (docs/performance.md).
     """
 
     energy_tol: float = 1e-10
@@ -154,7 +156,7 @@ class NewtonOptions:
     max_extrapolation: float = 64.0
     relax: bool = True
     convex_start: bool = False
-    krylov_iterations: int = 12
+    krylov_iterations: int = 0
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.eta < 0.25:
@@ -395,18 +397,16 @@ def inexact_model(r: np.ndarray, A: sp.spmatrix, held: Factorization | None, nor
                   result: SolveResult) -> QuadraticModel | None:
     """The model with an inexact Newton step ``A p = -r`` by CG preconditioned with ``held``.
 
-    None -- factorize ``A`` instead -- when no factorization is held, when CG meets
-    negative curvature or does not reach ``options.krylov_tol`` in
-    ``options.krylov_iterations``, and when the step would pass the convergence test,
-    which only a factorization of ``A`` itself can certify.
+    None -- factorize ``A`` instead -- when no factorization is held, when the scaled
+    residual ``rho2`` is within the tolerance (the iterate may pass the convergence test,
+    which only a factorization of ``A`` itself can certify), and when CG meets negative
+    curvature or does not reach ``options.krylov_tol`` in ``options.krylov_iterations``.
     """
-    if held is None:
+    if held is None or rho2 <= tolerance.stationary:
         return None
     solve = preconditioned_cg(A, -r, held.solve, options.krylov_tol, options.krylov_iterations)
     result.krylov_iterations += solve.iterations
-    if not solve.converged or tolerance.converged(float(-(r @ solve.x)), rho2):
-        return None
-    return QuadraticModel(r, A, norm, newton=solve.x)
+    return QuadraticModel(r, A, norm, newton=solve.x) if solve.converged else None
 
 
 def factorized_model(r: np.ndarray, A: sp.spmatrix, weights: np.ndarray, norm: np.ndarray,
