@@ -90,8 +90,10 @@ def test_exact_bench_measures_both_kinematics_at_equal_unknowns(tmp_path):
     assert main(["bench", "--exact", "--quick", "--out", str(tmp_path)]) == 0
     report = json.loads((tmp_path / "exact.json").read_text())
     exact, fvk = report["exact"], report["fvk"]
-    # One more FvK element per wavelength adds 25 * 3 n_r-ish unknowns: within 10 %.
-    assert abs(exact["unknowns"] - fvk["unknowns"]) < 0.1 * exact["unknowns"]
+    # Unknowns grow as n^2 with n elements per wavelength (n_r = n w, n_theta = n m), so the
+    # closest FvK mesh is within the gap to its neighbour, (n + 1)^2 / n^2 - 1.
+    n = fvk["elements_per_wavelength"]
+    assert abs(exact["unknowns"] - fvk["unknowns"]) <= ((n + 1) ** 2 / n**2 - 1) * fvk["unknowns"]
     for r in (exact, fvk):
         assert r["iterations"] > 0 and r["factorizations"] > 0 and r["steps"] > 0
         assert r["per_iteration"] == pytest.approx(r["cpu"] / r["iterations"], rel=1e-12)

@@ -26,8 +26,9 @@ def test_an_exact_preconditioner_solves_in_one_iteration():
     b = np.random.default_rng(1).standard_normal(200)
     solve = preconditioned_cg(A, b, factorize(A).solve, tol=1e-10, max_iterations=5)
     assert solve.converged and solve.iterations == 1 and not solve.negative_curvature
-    # One solve of a well-conditioned (cond < 10) system of 200 unknowns: a few n eps.
-    assert np.linalg.norm(A @ solve.x - b) <= 4 * 200 * EPS * np.linalg.norm(b) * 10
+    # One solve of 200 unknowns, cond(A) <= 5.5 / 0.5 = 11 (Gershgorin: diagonal 2.5-3.5,
+    # off-diagonal sums <= 2): a few n eps times the condition number.
+    assert np.linalg.norm(A @ solve.x - b) <= 4 * 200 * EPS * np.linalg.norm(b) * 11
 
 
 def test_cg_terminates_in_as_many_iterations_as_distinct_eigenvalues():

@@ -18,8 +18,6 @@ import time
 from annulus.observe.measurements import measure
 from annulus.scenes import discretize
 from annulus.scenes.scene import load_scene
-from annulus.solve.continuation import PathOptions, follow
-from annulus.solve.minimizer import NewtonOptions
 
 #: The representative sample's sector.
 SCENE = {"w": 1.0, "t": 6.67e-4, "imperfection": "mode 25", "sector": 1}
@@ -27,24 +25,17 @@ SCENE = {"w": 1.0, "t": 6.67e-4, "imperfection": "mode 25", "sector": 1}
 
 def path_counts(kinematics: str = "fvk", elements_per_wavelength: int = 24,
                 delta_max: float = 0.267, krylov_iterations: int = 12) -> dict:
-    """Follow the sector's path with ``krylov_iterations`` and count it.
-
-    The path options and the energy floor are those of
-    :meth:`annulus.scenes.inner_lame.InnerLame.follow`.
-    """
-    scene = load_scene(None, {**SCENE, "kinematics": kinematics, "delta_max": delta_max,
-                              "elements_per_wavelength": elements_per_wavelength})
-    setup = discretize(scene)
-    newton = NewtonOptions(energy_scale=1e-6 * scene.material.B,
-                           krylov_iterations=krylov_iterations)
-    options = PathOptions(first_step=scene.first_step, max_step=scene.max_step)
+    """Follow the sector's path (:meth:`~annulus.scenes.inner_lame.InnerLame.follow`) with
+    ``krylov_iterations`` and count it."""
+    setup = discretize(load_scene(None, {**SCENE, "kinematics": kinematics,
+                                         "delta_max": delta_max,
+                                         "elements_per_wavelength": elements_per_wavelength}))
     cpu, wall = time.process_time(), time.perf_counter()
-    steps = follow(setup.problem, setup.constraint, delta_max, setup.reference_state(),
-                   options, newton)
+    steps = setup.follow(krylov_iterations=krylov_iterations)
     cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
     last = measure(setup, steps[-1].x, steps[-1].load)
     return {"kinematics": kinematics, "elements_per_wavelength": elements_per_wavelength,
-            "krylov_iterations": newton.krylov_iterations, "steps": len(steps),
+            "krylov_iterations": krylov_iterations, "steps": len(steps),
             "newton": sum(s.solve.iterations for s in steps),
             "factorizations": sum(s.factorizations for s in steps),
             "cg": sum(s.krylov_iterations for s in steps),

@@ -55,20 +55,24 @@ class InnerLame(AnnularSheet):
         self,
         on_step: Callable[[Step], None] | None = None,
         start: PathState | None = None,
+        krylov_iterations: int | None = None,
         **path_options,
     ) -> list[Step]:
         """Follow the scene's branch of minima from the reference state to ``delta_max``.
 
         The scene's ``first_step`` and ``max_step`` and an energy floor of ``1e-6 B`` are
         used; ``path_options`` override fields of
-        :class:`annulus.solve.continuation.PathOptions`.  See
+        :class:`annulus.solve.continuation.PathOptions`, and ``krylov_iterations`` the
+        kinematics' :data:`KRYLOV_ITERATIONS`.  See
         :func:`annulus.solve.continuation.follow` for ``on_step``, ``start`` and the errors.
         """
         scene = self.scene
         options = PathOptions(**{"first_step": scene.first_step, "max_step": scene.max_step,
                                  **path_options})
+        if krylov_iterations is None:
+            krylov_iterations = KRYLOV_ITERATIONS[scene.kinematics]
         newton = NewtonOptions(energy_scale=1e-6 * scene.material.B,
-                               krylov_iterations=KRYLOV_ITERATIONS[scene.kinematics])
+                               krylov_iterations=krylov_iterations)
         return follow(self.problem, self.constraint, scene.delta_max, self.reference_state(),
                       options, newton, on_step, start)
 
