@@ -552,6 +552,7 @@ def run_dynamic(
     area = 0.5 * float(np.abs((x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)).sum())
     floor = 1e-3 * scene.t * np.sqrt(scene.density * scene.t * area)
     options = TimeStepOptions(scene.time_step, scene.max_time_step, scene.min_time_step,
+                              carry=scene.carry_factorization,
                               tolerance=scene.step_tolerance, error_floor=floor)
     newton = NewtonOptions(energy_scale=1e-6 * scene.material.B)
     hybrid = scene.dynamic_until < scene.delta_max

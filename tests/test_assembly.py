@@ -101,6 +101,30 @@ def test_residual_matches_the_forms(rng, order):
     assert relative_error(R, problem.residual(x)) < 1e-12
 
 
+@pytest.mark.parametrize("order", [1, 2, 3])
+@pytest.mark.parametrize("bending", ["morley", "dkt"])
+def test_gradients_match_the_interpolation(rng, order, bending):
+    """The kernel's quadrature-point gradients against scikit-fem's ``interpolate``: each
+    value sums at most 20 products (P3's vector basis) in another order, so a few n eps
+    ~ 1e-14 of the largest value bounds the difference (1e-13 below)."""
+    space = FvKSpace(jittered_mesh(rng), order, bending)
+    kernel = TangentKernel(space, MATERIAL)
+    u, w = space.split(random_state(rng, space))
+    grad_u, grad_w = kernel.gradients(u, w)
+    assert relative_error(grad_u, space.membrane_basis.interpolate(u).grad) < 1e-13
+    assert relative_error(grad_w, space.bending_basis.interpolate(w).grad) < 1e-13
+    fast = FvKProblem(space, MATERIAL, w0=0.05 * rng.standard_normal(space.n_w))
+    gold = FvKProblem(space, MATERIAL, w0=fast.w0, assembly="forms")
+    x = space.join(u, w)
+    assert relative_error(fast.fields(x).eps, gold.fields(x).eps) < 1e-13
+    # The stretching energy sums nel * nqp <= 300 non-negative point values in another
+    # order (bound 300 eps = 6.7e-14 of the sum); the bending part is the same product.
+    assert abs(fast.energy(x) - gold.energy(x)) < 1e-13 * abs(gold.energy(x))
+    assert fast.fields(x).kappa is None
+    assert relative_error(fast.fields(x, with_curvature=True).kappa,
+                          gold.fields(x, with_curvature=True).kappa) == 0.0
+
+
 def test_pattern_is_reused_across_states(rng):
     """Two states fill the same cached CSR structure; only ``data`` differs."""
     space, problem = random_problem(rng, 3)

@@ -4,6 +4,9 @@ Also the exit code of a stress study whose checks fail, the figure names of ``--
 the report of a figure that runs no simulation.
 """
 
+import subprocess
+import sys
+
 import pytest
 
 from annulus import bench as bench_package
@@ -120,3 +123,12 @@ def test_bench_with_a_failed_case_exits_non_zero(tmp_path, monkeypatch, capsys):
     assert "representative sector, 8 per wavelength: MemoryError: x" in err
     report["representative_sector"]["cases"][0].pop("error")
     assert main(["bench", "--out", str(tmp_path)]) == 0
+
+
+def test_python_dash_m_annulus_is_the_command(tmp_path):
+    """``python -m annulus`` runs the same command line, with the same error contract."""
+    done = subprocess.run([sys.executable, "-m", "annulus", "run", "--w", "-1", "--out",
+                           str(tmp_path / "run")], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == ["annulus: error: w (width) must be > 0, got -1.0"]
+    assert not (tmp_path / "run").exists()

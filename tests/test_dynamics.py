@@ -125,13 +125,13 @@ def test_smooth_step():
     assert smooth_step_inverse(smooth_step(0.3)) == pytest.approx(0.3, abs=1e-12)
 
 
-def _short_run(scheme, damping, reuse=TimeStepOptions.reuse, inplane=True):
+def _short_run(scheme, damping, reuse=TimeStepOptions.reuse, inplane=True, carry=True):
     """0.15 s of the SMALL scene's ramp: wrinkles start, so the energy is far from quadratic."""
     scene = load_scene(None, {**SMALL, "scheme": scheme, "damping": damping})
     setup = InnerLame(scene)
     mass = mass_matrix(setup.space, scene.material, scene.density, inplane=inplane)
     potential = IncrementalPotential(setup.problem, mass, SCHEMES[scheme], damping)
-    options = TimeStepOptions(first_step=0.005, max_step=0.005, reuse=reuse)
+    options = TimeStepOptions(first_step=0.005, max_step=0.005, reuse=reuse, carry=carry)
     start = initial_state(setup.problem, setup.reference_state(), options)
     steps = []
     final = integrate(potential, setup.constraint,
@@ -163,21 +163,37 @@ def test_energy_balance_with_damping():
 
 
 def test_reused_factorization_gives_the_full_newton_result():
-    """One factorization per step (the default reuse) reaches the states of full Newton, a
-    factorization per iteration, to the solver tolerance (measured 7e-8 relative over 0.3 s);
-    both end every step at the convergence test the static minimizer uses (Tolerance)."""
-    full = _short_run("backward_euler", 5.0, reuse=1, inplane=False)
-    reused = _short_run("backward_euler", 5.0, inplane=False)
-    newton = NewtonOptions(energy_scale=1e-6 * load_scene(None, SMALL).material.B)
-    for s in full + reused:
+    """A factorization reused within a step, and carried across steps of one length (the
+    defaults), reaches the states of full Newton (a factorization per iteration, whose last
+    step squares the error: 1.8e-12 from a run at energy_tol 1e-16) far below the scheme's
+    own error; every run ends every step at the convergence test the static minimizer uses
+    (Tolerance).  The requirement: the solver's deviation, accumulated over the 30 steps,
+    stays an order of magnitude below the local error of one step (its estimate ``eta``
+    times the step's motion, mass norm); measured over these 0.15 s of the onset, 1e-7 of
+    it with the reuse within steps, and 1.1e-2 with the carry (two factorizations in 30
+    steps), whose last step in a step does not square the error."""
+    full = _short_run("backward_euler", 5.0, reuse=1, carry=False, inplane=False)
+    stepwise = _short_run("backward_euler", 5.0, carry=False, inplane=False)
+    carried = _short_run("backward_euler", 5.0, inplane=False)
+    scene = load_scene(None, SMALL)
+    newton = NewtonOptions(energy_scale=1e-6 * scene.material.B)
+    for s in full + stepwise + carried:
         tolerance = Tolerance.at(s.solve.energy_history[-2], newton)
         assert s.solve.converged
         assert tolerance.converged(s.solve.decrement_history[-1], s.solve.residual_history[-1])
     assert all(s.solve.factorizations == s.solve.iterations for s in full)
-    assert all(s.solve.factorizations == 1 and s.rejected == 0 for s in reused)
-    assert sum(s.solve.iterations for s in reused) > len(reused)  # the factor was reused
-    for a, b in zip(full, reused, strict=True):
-        assert np.linalg.norm(a.x - b.x) < 1e-6 * np.linalg.norm(a.x)
+    assert all(s.solve.factorizations == 1 and s.rejected == 0 for s in stepwise)
+    assert sum(s.solve.iterations for s in stepwise) > len(stepwise)  # reused within steps
+    assert all(s.solve.factorizations <= 1 and s.rejected == 0 for s in carried)
+    assert sum(s.solve.factorizations for s in carried) < len(carried)  # and across steps
+    setup = InnerLame(scene)
+    M = mass_matrix(setup.space, scene.material, scene.density, inplane=False)
+    norm = lambda v: np.sqrt(v @ (M @ v))  # noqa: E731
+    before = [setup.reference_state()] + [s.x for s in full[:-1]]
+    for a, b, c, x0 in zip(full, stepwise, carried, before, strict=True):
+        local_error = a.error * norm(a.x - x0)
+        assert norm(a.x - b.x) < 0.1 * local_error
+        assert norm(a.x - c.x) < 0.1 * local_error
 
 
 def test_dynamic_run_records_and_resumes(tmp_path, interrupt_after):

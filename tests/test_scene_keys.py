@@ -98,7 +98,8 @@ def test_every_key_has_its_metadata():
         assert k.help and k.doc and k.group in GROUPS, k.name
         assert k.default == getattr(Scene(), k.name) or k.name in {"n_r", "n_theta"}
     # a key added after ids were frozen has no id default and is hashed against its own
-    assert {k.name for k in keys if k.id_default is NO_ID_DEFAULT} == {"step_tolerance"}
+    assert {k.name for k in keys if k.id_default is NO_ID_DEFAULT} == {"step_tolerance",
+                                                                        "carry_factorization"}
 
 
 def test_key_table_lists_every_key_once():

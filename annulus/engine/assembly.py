@@ -95,6 +95,15 @@ class TangentKernel:
         )
         grad_z = np.stack([field[0].grad for field in wb.basis])
         self._grad_z = np.ascontiguousarray(grad_z.transpose(2, 0, 1, 3))
+        # grad u of a state is a batched matvec: element e's (component, point) rows
+        # against its Nbfun_u coefficients.
+        grad_u = np.stack([field[0].grad for field in ub.basis])
+        self._grad_v = np.ascontiguousarray(grad_u.transpose(3, 1, 2, 4, 0)).reshape(
+            nel, 4 * nqp, ub.Nbfun
+        )
+        self._grad_z_rows = np.ascontiguousarray(grad_z.transpose(2, 1, 3, 0)).reshape(
+            nel, 2 * nqp, wb.Nbfun
+        )
         self._u_dofs = np.ascontiguousarray(ub.element_dofs.T)
         self._w_dofs = np.ascontiguousarray(wb.element_dofs.T)
         self._build_pattern(K_membrane.tocoo(), K_bending.tocoo())
@@ -169,6 +178,33 @@ class TangentKernel:
         b = self._grad_z.reshape(nel, nbw, 2 * nqp)
         k_ww = b @ G_b.reshape(nel, nbw, 2 * nqp).transpose(0, 2, 1)
         return k_uw, k_ww
+
+    def gradients(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``grad u`` and ``grad w`` of a state at the quadrature points.
+
+        ``grad u(x_q) = sum_j u_j grad phi_j(x_q)`` over each element's basis functions:
+        what ``basis.interpolate(u).grad`` returns, without the values and Hessians that
+        scikit-fem's :class:`~skfem.element.DiscreteField` also evaluates.
+
+        Parameters
+        ----------
+        u, w : ndarray, shapes (n_u,), (n_w,)
+            Membrane and bending DOFs.
+
+        Returns
+        -------
+        grad_u : ndarray, shape (2, 2, nel, nqp)
+        grad_w : ndarray, shape (2, nel, nqp)
+        """
+        nel, nqp = self._dx.shape
+        grad_u = np.matmul(self._grad_v, u[self._u_dofs][:, :, None])
+        grad_w = np.matmul(self._grad_z_rows, w[self._w_dofs][:, :, None])
+        return (grad_u.reshape(nel, 2, 2, nqp).transpose(1, 2, 0, 3),
+                grad_w.reshape(nel, 2, nqp).transpose(1, 0, 2))
+
+    def stretching_energy(self, eps: np.ndarray, N: np.ndarray) -> float:
+        """``int N : eps / 2`` (``forms.stretching_energy`` with ``N = C_Y eps``), in J."""
+        return 0.5 * float(np.sum(np.einsum("abeq,abeq->eq", N, eps) * self._dx))
 
     def tangent(self, grad_w: np.ndarray, N: np.ndarray) -> sp.csr_matrix:
         """Full tangent ``[[K_membrane, K_uw], [K_uw^T, K_bending + K_ww]]`` on the cached pattern.

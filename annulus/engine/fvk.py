@@ -26,12 +26,16 @@ from .space import FvKSpace
 
 @dataclass
 class Fields:
-    """Quadrature-point fields of one state (arrays shaped like ``skfem.helpers`` fields)."""
+    """Quadrature-point fields of one state (arrays shaped like ``skfem.helpers`` fields).
+
+    ``kappa`` is None unless asked for: the energy, residual and tangent take the
+    bending part from the constant matrix ``K_bending``, so only the observables need it.
+    """
 
     grad_w: np.ndarray
     eps: np.ndarray
-    kappa: np.ndarray
     N: np.ndarray
+    kappa: np.ndarray | None = None
 
 
 class FvKProblem:
@@ -84,18 +88,23 @@ class FvKProblem:
         self._grad_w0 = w0_field.grad
         self._hess_w0 = w0_field.hess
 
-    def fields(self, x: np.ndarray) -> Fields:
-        """Strain, curvature and membrane stress of state ``x`` at the quadrature points."""
+    def fields(self, x: np.ndarray, with_curvature: bool = False) -> Fields:
+        """Strain, membrane stress (and curvature) of state ``x`` at the quadrature points."""
         u, w = self.space.split(x)
-        grad_u = self.space.membrane_basis.interpolate(u).grad
-        w_field = self.space.bending_basis.interpolate(w)
-        eps = membrane_strain(grad_u, w_field.grad, self._grad_w0)
-        kappa = curvature(w_field.hess, self._hess_w0)
-        return Fields(w_field.grad, eps, kappa, membrane_stress(eps, self.material))
+        if self._kernel is not None:
+            grad_u, grad_w = self._kernel.gradients(u, w)
+        else:
+            grad_u = self.space.membrane_basis.interpolate(u).grad
+            grad_w = self.space.bending_basis.interpolate(w).grad
+        eps = membrane_strain(grad_u, grad_w, self._grad_w0)
+        kappa = None
+        if with_curvature:
+            kappa = curvature(self.space.bending_basis.interpolate(w).hess, self._hess_w0)
+        return Fields(grad_w, eps, membrane_stress(eps, self.material), kappa)
 
     def energy_parts(self, x: np.ndarray) -> dict[str, float]:
         """Stretching, bending and external-work parts of the energy (J)."""
-        f = self.fields(x)
+        f = self.fields(x, with_curvature=True)
         _, w = self.space.split(x)
         basis = self.space.bending_basis
         return {
@@ -106,7 +115,7 @@ class FvKProblem:
 
     def element_energies(self, x: np.ndarray) -> dict[str, np.ndarray]:
         """Stretching and bending energy of each element (J), for energy maps and ring sums."""
-        f = self.fields(x)
+        f = self.fields(x, with_curvature=True)
         basis = self.space.bending_basis
         return {
             "stretching": forms.stretching_energy(self.material).elemental(basis, eps=f.eps),
@@ -117,8 +126,11 @@ class FvKProblem:
         """Total energy ``E = stretching + bending - work`` (J)."""
         u, w = self.space.split(x)
         f = self.fields(x)
-        basis = self.space.bending_basis
-        stretching = asm(forms.stretching_energy(self.material), basis, eps=f.eps)
+        if self._kernel is not None:
+            stretching = self._kernel.stretching_energy(f.eps, f.N)
+        else:
+            stretching = asm(forms.stretching_energy(self.material), self.space.bending_basis,
+                             eps=f.eps)
         dw = w - self.w0
         work = self.load @ w + self.membrane_load @ u
         return float(stretching + 0.5 * dw @ (self.K_bending @ dw) - work)

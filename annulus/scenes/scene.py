@@ -405,6 +405,11 @@ class Scene(metaclass=_ResolvedMesh):
         False, "dynamics", "give the membrane its mass too",
         "Give the membrane its mass too (slower; off by default, docs/dynamics.md).",
         id_default=False)
+    carry_factorization: bool = _key(
+        True, "dynamics", "reuse a time step's factorization in the next step of equal length",
+        "Carry the factorization of a time step's Hessian into the next step when that step "
+        "has the same length: fewer factorizations, states within the solver tolerance "
+        "(docs/dynamics.md).  False factorizes at the first iteration of every step.")
     dynamic_until: float = _key(
         1.0, "dynamics", "hybrid: dynamics up to this Delta, then quasi-static",
         "Hybrid protocol: dynamics until Delta reaches this value, then quasi-static path "

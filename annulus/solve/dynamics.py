@@ -49,14 +49,21 @@ factorization of the Hessian ``K + k M`` for up to ``reuse`` iterations (modifie
 Newton): the mass term ``k M``, which dominates the Hessian when ``h`` is small, does
 not change within a step, so the stale factorization still contracts the error fast,
 and each further iteration costs a residual, a membrane relaxation and a back-solve
-instead of an assembly and a factorization.  Every factorization is a Cholesky-type
-positive-definiteness test (``factorize(..., inertia=False)``).
+instead of an assembly and a factorization.  The factorization is carried into the
+next step when that step has the same length (``TimeStepOptions.carry``), since ``k``
+is then the same and ``K(x)`` moves only with the motion of one step; it is renewed
+when an iteration contracts the residual too little (:data:`CONTRACTION`).  Every
+factorization is a Cholesky-type positive-definiteness test
+(``factorize(..., inertia=False)``).  A stale factorization's last step does not
+square the error as a fresh one does: the states stay within the solver tolerance,
+which is far below the scheme's own error (``tests/test_dynamics.py`` measures the
+gap against full Newton).
 
 Without error control, time steps are ``h = max_step / 2**k``: a step whose Hessian is not
 positive definite
 at a factorization (the mass no longer dominates the flat state's unstable growth rate
 ``s``, which needs ``h s < 1``), or that does not converge, is rejected and retried with
-half the step; after an easy step (one factorization, at most ``easy_iterations``
+half the step; after an easy step (at most one factorization, at most ``easy_iterations``
 iterations) the next one doubles, except within ``cooldown`` steps of a rejection
 (doubling straight back into the step that failed wastes a factorization).  Newton
 starts from ``x_tilde + beta h^2 a_n``, the new position if the acceleration did not
@@ -81,7 +88,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..engine.constraints import AffineConstraint
-from ..engine.linalg import factorize
+from ..engine.linalg import Factorization, factorize
 from .minimizer import (
     EnergyProblem,
     NewtonOptions,
@@ -187,7 +194,16 @@ class IncrementalPotential:
         s = self.scheme
         self.h = float(h)
         self.x_tilde, self.v_tilde = s.predictors(x, v, a, h)
-        self.k = 1.0 / (s.beta * h * h) + self.damping * s.gamma / (s.beta * h)
+        self.k = self.stiffness(h)
+
+    def stiffness(self, h: float) -> float:
+        """``k = 1 / (beta h^2) + c gamma / (beta h)``, the mass factor of the Hessian (1/s^2)."""
+        s = self.scheme
+        return 1.0 / (s.beta * h * h) + self.damping * s.gamma / (s.beta * h)
+
+    def hessian(self, x: np.ndarray, h: float) -> sp.csr_matrix:
+        """``K(x) + k(h) M``: the Hessian of ``Pi`` at ``x`` for a step of ``h`` seconds."""
+        return (self.problem.linearize(x)[1] + self.stiffness(h) * self.mass).tocsr()
 
     def acceleration(self, x: np.ndarray) -> np.ndarray:
         """``a(x) = (x - x_tilde) / (beta h^2)`` (m/s^2)."""
@@ -247,8 +263,12 @@ class TimeStepOptions:
     cooldown : int
         Accepted steps after a rejection before the step may grow again.
     reuse : int
-        Newton iterations that share one factorization (:func:`solve_step`); 1 is full
-        Newton, a factorization per iteration.
+        Newton iterations of one step that share one factorization (:func:`solve_step`);
+        1 is full Newton, a factorization per iteration.
+    carry : bool
+        Carry the factorization into the next step when that step has the same length
+        (the Hessian ``K + k M`` then differs only through ``K(x)``); False factorizes
+        at the first iteration of every step.
     tolerance : float
         Error control: largest accepted local error estimate ``eta`` of a step
         (:func:`step_error`); 0 (default) turns it off, leaving only the halving on an
@@ -266,6 +286,7 @@ class TimeStepOptions:
     max_iterations: int = 25
     cooldown: int = 4
     reuse: int = 8
+    carry: bool = True
     tolerance: float = 0.0
     error_floor: float = 0.0
 
@@ -335,6 +356,10 @@ class DynamicState:
     calm : int
         Accepted steps since the last rejection (the step may double once it exceeds
         :attr:`TimeStepOptions.cooldown`).
+    factor_x, factor_h : ndarray or None, float
+        The held factorization (:class:`HeldFactorization`) as the state and step length
+        it was computed at, so that a resumed run refactorizes the same matrix and repeats
+        the uninterrupted run; ``factor_x`` is None when none is held.
     """
 
     x: np.ndarray
@@ -347,21 +372,57 @@ class DynamicState:
     dissipated: float = 0.0
     energy0: float = 0.0
     calm: int = 0
+    factor_x: np.ndarray | None = None
+    factor_h: float = float("nan")
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The state as named arrays (for ``numpy.savez``)."""
+        held = np.zeros(0) if self.factor_x is None else self.factor_x
         return {"x": self.x, "v": self.v, "a": self.a, "force": self.force,
                 "time": np.array(self.time), "step": np.array(self.step),
                 "work": np.array(self.work), "dissipated": np.array(self.dissipated),
-                "energy0": np.array(self.energy0), "calm": np.array(self.calm)}
+                "energy0": np.array(self.energy0), "calm": np.array(self.calm),
+                "factor_x": held, "factor_h": np.array(self.factor_h)}
 
     @classmethod
     def from_arrays(cls, data) -> DynamicState:
         """Rebuild from :meth:`arrays` (or an open ``.npz`` holding them)."""
+        held = np.array(data["factor_x"]) if "factor_x" in data else np.zeros(0)
         return cls(np.array(data["x"]), np.array(data["v"]), np.array(data["a"]),
                    np.array(data["force"]), float(data["time"]), float(data["step"]),
                    float(data["work"]), float(data["dissipated"]), float(data["energy0"]),
-                   int(data["calm"]))
+                   int(data["calm"]), held if held.size else None,
+                   float(data["factor_h"]) if held.size else float("nan"))
+
+
+@dataclass
+class HeldFactorization:
+    """A positive definite factorization of ``A = T^T (K(x) + k(h) M) T`` kept for reuse.
+
+    Attributes
+    ----------
+    factor : Factorization
+        The factorization.
+    weights : ndarray
+        ``|A_ii|``, the weights of the scaled residual.
+    x : ndarray
+        The state ``K`` was assembled at.
+    h : float
+        The step length whose ``k`` is in ``A``: the factorization serves steps of that
+        length only.
+    """
+
+    factor: Factorization
+    weights: np.ndarray
+    x: np.ndarray
+    h: float
+
+    @classmethod
+    def of(cls, A: sp.spmatrix, x: np.ndarray, h: float) -> HeldFactorization | None:
+        """Factorize ``A``, the reduced Hessian at ``x`` for steps of ``h``; None if ``A`` is
+        not positive definite."""
+        factor = factorize(A, inertia=False)
+        return None if factor is None else cls(factor, scaled_weights(A), x, h)
 
 
 @dataclass
@@ -425,9 +486,12 @@ class DynamicsFailure(RuntimeError):
 #: Step lengths tried along one Newton direction before the factorization is renewed.
 BACKTRACKING = (1.0, 0.25, 0.0625)
 #: A reused factorization is renewed when an iteration reduced the scaled residual
-#: ``rho^2`` by less than this factor (a contraction of ``sqrt(0.1) = 0.32`` in norm):
-#: then one fresh Newton iteration costs less than the several stale ones it saves.
-CONTRACTION = 0.1
+#: ``rho^2`` by less than this factor (a contraction of ``sqrt(0.5) = 0.71`` in norm).
+#: A stale iteration costs about a twelfth of a factorization on the dynamic default
+#: (42k unknowns), so slow contraction still pays; 0.1, 0.3, 0.5, 0.7 there take 209, 152,
+#: 118, 110 factorizations and 816, 961, 996, 1066 iterations, least CPU at 0.5
+#: (docs/dynamics.md, "Cost").
+CONTRACTION = 0.5
 
 
 def solve_step(
@@ -437,7 +501,8 @@ def solve_step(
     newton: NewtonOptions,
     max_iterations: int,
     reuse: int,
-) -> SolveResult:
+    held: HeldFactorization | None = None,
+) -> tuple[SolveResult, HeldFactorization | None]:
     """Minimize the incremental potential of one step by Newton with a reused factorization.
 
     Parameters
@@ -454,7 +519,10 @@ def solve_step(
     max_iterations : int
         Iterations (residual evaluations) before giving up.
     reuse : int
-        Iterations per factorization of the Hessian ``T^T (K + k M) T``.
+        Iterations of this step per factorization of the Hessian ``T^T (K + k M) T``.
+    held : HeldFactorization, optional
+        A factorization from an earlier step of the same length (``held.h`` equal to the
+        potential's ``h``), used first.
 
     Returns
     -------
@@ -465,6 +533,8 @@ def solve_step(
         positive definite: the step is then too long for the mass to dominate the
         instability, and :func:`integrate` halves it.  ``negative_eigenvalues`` is 0 when
         every factorization was positive definite.
+    HeldFactorization or None
+        The factorization the solve ended with, for the next step.
 
     Notes
     -------
@@ -479,40 +549,41 @@ def solve_step(
     y, x, energy = relaxed_state(potential, constraint, constraint.restrict(np.asarray(x0, float)),
                             newton.relax)
     result = SolveResult(x=x, converged=False, iterations=0, reason="", negative_eigenvalues=0)
-    factor, weights, age, previous = None, None, 0, np.inf
+    if held is not None and held.h != potential.h:
+        raise ValueError(f"held factorization is for steps of {held.h} s, not {potential.h} s")
+    previous, age = np.inf, 0
     for _ in range(max_iterations):
-        tic = time.perf_counter()
-        if factor is not None:
+        tic, fresh = time.perf_counter(), False
+        if held is not None:
             R = potential.residual(x)
-            r = constraint.reduce(R)
-            rho2 = float(np.sum(r**2 / weights))
+            rho2 = float(np.sum(constraint.reduce(R) ** 2 / held.weights))
             if age >= reuse or rho2 > CONTRACTION * previous:
-                factor = None  # stale: K has moved too far from the factorized Hessian
-        if factor is None:
+                held = None  # stale: K has moved too far from the factorized Hessian
+        if held is None:
             R, K = potential.linearize(x)
             A = constraint.reduce_matrix(K)
-            weights = scaled_weights(A)
             result.timing["assembly"] += time.perf_counter() - tic
             tic = time.perf_counter()
-            factor, age = factorize(A, inertia=False), 0
+            held, fresh, age = HeldFactorization.of(A, x, potential.h), True, 0
             result.factorizations += 1
-            if factor is None:
+            if held is None:
                 result.timing["solve"] += time.perf_counter() - tic
                 result.negative_eigenvalues = -1
                 result.reason = "Hessian of the incremental potential not positive definite"
-                return result
+                return result, None
         else:
             result.timing["assembly"] += time.perf_counter() - tic
             tic = time.perf_counter()
         r = constraint.reduce(R)
-        d = factor.solve(-r)
+        d = held.factor.solve(-r)
         result.timing["solve"] += time.perf_counter() - tic
         age += 1
+        weights = held.weights
         result.iterations += 1
         result.energy_history.append(energy)
         if not (np.isfinite(energy) and np.all(np.isfinite(r))):
             result.reason = "non-finite energy or residual"
-            return result
+            return result, None
         rho2, decrement = float(np.sum(r**2 / weights)), float(-(r @ d))
         previous = rho2
         result.residual_history.append(rho2)
@@ -524,7 +595,7 @@ def solve_step(
                 y, x, energy = trial
             result.x, result.converged, result.reason = x, True, "converged"
             result.energy_history.append(energy)
-            return result
+            return result, held
         for length in BACKTRACKING:
             trial = relaxed_state(potential, constraint, y + length * d, newton.relax)
             if np.isfinite(trial[2]) and trial[2] <= energy + tolerance.round_off:
@@ -532,15 +603,15 @@ def solve_step(
                 result.x = x
                 break
         else:
-            if age == 1:
+            if fresh:
                 result.reason = "no descent along a fresh Newton direction (round-off)"
                 result.energy_history.append(energy)
-                return result
-            factor = None
+                return result, held
+            held = None
     result.x = x
     result.energy_history.append(energy)
     result.reason = f"no convergence in {max_iterations} iterations"
-    return result
+    return result, held
 
 
 def initial_state(problem: ForceProblem, x0: np.ndarray, options: TimeStepOptions) -> DynamicState:
@@ -609,6 +680,11 @@ def integrate(
     exponent = 1.0 / (potential.scheme.order + 1)
     step, rejected, reason, calm = state.step, 0, "no step tried", state.calm
     wasted = wasted_factorizations = rejected_error = 0
+    held = None
+    if options.carry and state.factor_x is not None:  # a checkpoint's: the same matrix again
+        constraint = constraint_at(load_at(state.time))
+        A = constraint.reduce_matrix(potential.hessian(state.factor_x, state.factor_h))
+        held = HeldFactorization.of(A, state.factor_x, state.factor_h)
     while state.time < t_end * (1 - 1e-12):
         if step < options.min_step * (1 - 1e-12):
             raise DynamicsFailure(
@@ -620,8 +696,10 @@ def integrate(
         constraint = constraint_at(load)
         potential.start(state.x, state.v, state.a, h)
         guess = potential.x_tilde + potential.scheme.beta * h * h * state.a
-        result = solve_step(potential, guess, constraint, newton, options.max_iterations,
-                            options.reuse)
+        result, held = solve_step(potential, guess, constraint, newton, options.max_iterations,
+                                  options.reuse, held if held is not None and held.h == h else None)
+        if not options.carry:
+            held = None
         if result.converged:
             x = result.x
             a, v = potential.acceleration(x), potential.velocity(x)
@@ -644,7 +722,7 @@ def integrate(
         work = state.work + 0.5 * (state.force + force) @ dx
         dissipated = state.dissipated + 0.5 * c * ((M @ state.v) + (M @ v)) @ dx
         calm += 1
-        easy = result.factorizations == 1 and result.iterations <= options.easy_iterations
+        easy = result.factorizations <= 1 and result.iterations <= options.easy_iterations
         grow = easy and calm > options.cooldown
         if not options.tolerance:
             if grow and step < options.max_step:
@@ -652,7 +730,8 @@ def integrate(
         elif h >= step * (1 - 1e-12):  # not the last, shortened step
             factor = SAFETY * (options.tolerance / error) ** exponent if error > 0 else GROWTH
             step = min(step * min(factor, GROWTH if grow else 1.0), options.max_step)
-        state = DynamicState(x, v, a, force, time, step, work, dissipated, state.energy0, calm)
+        state = DynamicState(x, v, a, force, time, step, work, dissipated, state.energy0, calm,
+                             *((None, float("nan")) if held is None else (held.x, held.h)))
         record = DynamicStep(time, load, h, result, state, rejected, wasted,
                              wasted_factorizations, problem.energy(x), 0.5 * v @ (M @ v),
                              error, rejected_error)
