@@ -487,10 +487,10 @@ class DynamicsFailure(RuntimeError):
 BACKTRACKING = (1.0, 0.25, 0.0625)
 #: A reused factorization is renewed when an iteration reduced the scaled residual
 #: ``rho^2`` by less than this factor (a contraction of ``sqrt(0.5) = 0.71`` in norm).
-#: A stale iteration costs about a twelfth of a factorization on the dynamic default
-#: (42k unknowns), so slow contraction still pays; 0.1, 0.3, 0.5, 0.7 there take 209, 152,
-#: 118, 110 factorizations and 816, 961, 996, 1066 iterations, least CPU at 0.5
-#: (docs/dynamics.md, "Cost").
+#: A stale iteration costs about a twelfth of a factorization on the dynamic runs of the
+#: default sheet (42k unknowns), so slow contraction can pay: from a start over all modes,
+#: 0.1, 0.3, 0.5, 0.7 take 209, 152, 118, 110 factorizations and 816, 961, 996, 1066
+#: iterations, least CPU at 0.5; from the modes 2-60 0.1 takes less (docs/dynamics.md, "Cost").
 CONTRACTION = 0.5
 
 
@@ -543,7 +543,8 @@ def solve_step(
     (each followed by the membrane relaxation), and when none lowers ``Pi``, or the last
     iteration contracted the residual by less than :data:`CONTRACTION`, or ``reuse``
     iterations have used the factorization, the Hessian is refactorized at the current
-    iterate.  A fresh factorization whose direction lowers
+    iterate.  A ``held`` factorization from an earlier step is used in the same way, as a
+    stale one.  A fresh factorization whose direction lowers
     nothing ends the solve (``Pi`` is stationary to round-off but the tolerance is not met).
     """
     y, x, energy = relaxed_state(potential, constraint, constraint.restrict(np.asarray(x0, float)),
