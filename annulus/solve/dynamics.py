@@ -487,7 +487,7 @@ class DynamicsFailure(RuntimeError):
 BACKTRACKING = (1.0, 0.25, 0.0625)
 #: A reused factorization is renewed when an iteration reduced the scaled residual
 #: ``rho^2`` by less than this factor (a contraction of ``sqrt(0.5) = 0.71`` in norm).
-#: A stale iteration costs about a twelfth of a factorization on the dynamic runs of the
+#: A stale iteration costs about an eighth of a factorization on the dynamic runs of the
 #: default sheet (42k unknowns), so slow contraction can pay: from a start over all modes,
 #: 0.1, 0.3, 0.5, 0.7 take 209, 152, 118, 110 factorizations and 816, 961, 996, 1066
 #: iterations, least CPU at 0.5; from the modes 2-60 0.1 takes less (docs/dynamics.md, "Cost").
