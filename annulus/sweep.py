@@ -576,8 +576,12 @@ def _client(workers: int, scheduler: str | None):
     # One thread per worker process: each case is one serial FEM run, and the Nanny already
     # pins the BLAS threads of its worker to one (distributed's pre-spawn-environ).  Port 0:
     # the scheduler's HTTP server takes a free port, so several sweeps can run side by side.
+    # The cluster logs only what is critical: a case's failure reaches its catalog row
+    # through its future, and the errors distributed logs on its own are shutdown races
+    # (a worker's heartbeat to a scheduler that an interrupt is closing), which would print
+    # a traceback after the one-line message.
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                      dashboard_address=":0", silence_logs=logging.ERROR) as cluster:
+                      dashboard_address=":0", silence_logs=logging.CRITICAL) as cluster:
         with Client(cluster) as client:
             try:
                 yield client
