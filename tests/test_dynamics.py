@@ -23,12 +23,14 @@ from annulus.scenes.scene import load_scene
 from annulus.simulation import load_checkpoint, run_scene
 from annulus.solve.dynamics import (
     SCHEMES,
+    HeldFactorization,
     IncrementalPotential,
     TimeStepOptions,
     initial_state,
     integrate,
     smooth_step,
     smooth_step_inverse,
+    solve_step,
 )
 from annulus.solve.minimizer import NewtonOptions, Tolerance
 
@@ -194,6 +196,27 @@ def test_reused_factorization_gives_the_full_newton_result():
         local_error = a.error * norm(a.x - x0)
         assert norm(a.x - b.x) < 0.1 * local_error
         assert norm(a.x - c.x) < 0.1 * local_error
+
+
+def test_a_factorization_serves_only_steps_of_its_own_length():
+    """The Hessian K + k(h) M depends on h: a factorization made for another step length is
+    refused, and one made for this length is used without a new factorization."""
+    scene = load_scene(None, SMALL)
+    setup = InnerLame(scene)
+    mass = mass_matrix(setup.space, scene.material, scene.density, inplane=False)
+    potential = IncrementalPotential(setup.problem, mass, SCHEMES["backward_euler"], 5.0)
+    x0 = setup.reference_state()
+    zero = np.zeros_like(x0)
+    constraint = setup.constraint(1e-4)
+    newton = NewtonOptions(energy_scale=1e-6 * scene.material.B)
+    A = constraint.reduce_matrix(potential.hessian(x0, 0.01))
+    held = HeldFactorization.of(A, x0, 0.01)
+    potential.start(x0, zero, zero, 0.005)
+    with pytest.raises(ValueError, match="for steps of 0.01 s, not 0.005 s"):
+        solve_step(potential, x0, constraint, newton, 25, 8, held)
+    potential.start(x0, zero, zero, 0.01)
+    result, kept = solve_step(potential, x0, constraint, newton, 25, 8, held)
+    assert result.converged and result.factorizations == 0 and kept is held
 
 
 def test_dynamic_run_records_and_resumes(tmp_path, interrupt_after):
