@@ -556,13 +556,12 @@ def solve_step(
     for _ in range(max_iterations):
         tic, fresh = time.perf_counter(), False
         if held is not None:
-            R = potential.residual(x)
-            rho2 = float(np.sum(constraint.reduce(R) ** 2 / held.weights))
-            if age >= reuse or rho2 > CONTRACTION * previous:
+            r = constraint.reduce(potential.residual(x))
+            if age >= reuse or float(np.sum(r**2 / held.weights)) > CONTRACTION * previous:
                 held = None  # stale: K has moved too far from the factorized Hessian
         if held is None:
             R, K = potential.linearize(x)
-            A = constraint.reduce_matrix(K)
+            r, A = constraint.reduce(R), constraint.reduce_matrix(K)
             result.timing["assembly"] += time.perf_counter() - tic
             tic = time.perf_counter()
             held, fresh, age = HeldFactorization.of(A, x, potential.h), True, 0
@@ -575,17 +574,15 @@ def solve_step(
         else:
             result.timing["assembly"] += time.perf_counter() - tic
             tic = time.perf_counter()
-        r = constraint.reduce(R)
         d = held.factor.solve(-r)
         result.timing["solve"] += time.perf_counter() - tic
         age += 1
-        weights = held.weights
         result.iterations += 1
         result.energy_history.append(energy)
         if not (np.isfinite(energy) and np.all(np.isfinite(r))):
             result.reason = "non-finite energy or residual"
             return result, None
-        rho2, decrement = float(np.sum(r**2 / weights)), float(-(r @ d))
+        rho2, decrement = float(np.sum(r**2 / held.weights)), float(-(r @ d))
         previous = rho2
         result.residual_history.append(rho2)
         result.decrement_history.append(decrement)
