@@ -215,6 +215,7 @@ def test_a_factorization_serves_only_steps_of_its_own_length():
     with pytest.raises(ValueError, match="for steps of 0.01 s, not 0.005 s"):
         solve_step(potential, x0, constraint, newton, 25, 8, held)
     potential.start(x0, zero, zero, 0.01)
+    assert (potential.hessian(x0, 0.01) != potential.linearize(x0)[1]).nnz == 0  # bit for bit
     result, kept = solve_step(potential, x0, constraint, newton, 25, 8, held)
     assert result.converged and result.factorizations == 0 and kept is held
 
