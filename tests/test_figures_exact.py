@@ -112,3 +112,13 @@ def test_figure_size_sets_the_kinematics_and_mesh_of_every_run(tmp_path, capsys)
     for bad in (["--elements-per-wavelength", "4"], ["--kinematics", "koiter"]):
         assert main(["figure", "5", "--out", str(tmp_path), *bad]) == 2
         assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_s5b_names_the_discretization_of_its_kinematics(exact_run):
+    from annulus.scenes import load_scene
+
+    _, record = exact_run
+    setup, _ = final_state(record)
+    assert figS5b.element_name(setup.scene) == "Argyris, all three displacement components"
+    fvk = load_scene(None, {"bending": "dkt", "membrane_order": 2})
+    assert figS5b.element_name(fvk) == "DKT + P2 membrane"

@@ -51,6 +51,7 @@ def make(out: Path, size: Size) -> dict:
     fig.tight_layout()
     tilde = d / (1 + W)
     slope_term = radial_slope_strain(record)
+    exact = record["params"]["kinematics"] == "exact"
     comparison = [
         row("sign at large Δ", "negative", "negative" if strain[-1] < 0 else "positive",
             "paper: 'negative, contrary to expectations'"),
@@ -58,9 +59,11 @@ def make(out: Path, size: Size) -> dict:
             "same order as the hoop strain; height correction +2e-4..+3e-4 at 0.2",
             float(strain[-1]), "the projection ignores the height change along radial lines "
                                "(paper, Sec. 'Radial strain'); Fig. 4b lists the hoop strain"),
-        row("FvK radial-slope term −(1/w)⟨∫ ½ w_r² dr⟩ at the last Δ", "–", slope_term,
-            f"{slope_term / strain[-1]:.0%} of the apparent strain: an FvK-inextensible "
-            "radial line with a slope shortens its projection by this much"),
+        row(f"{'' if exact else 'FvK '}radial-slope term −(1/w)⟨∫ ½ w_r² dr⟩ at the last Δ",
+            "–", slope_term, f"{slope_term / strain[-1]:.0%} of the apparent strain: "
+            + ("the leading term of the shortening 1 − √(1 − w_r²) of an inextensible radial "
+               "line's projection" if exact else "an FvK-inextensible radial line with a "
+               "slope shortens its projection by this much")),
         row("m", M, steps[-1]["m"], "imposed mode"),
     ]
     data = {"w": W, "t": T, "m": steps[-1]["m"], "delta": d.tolist(),

@@ -1,8 +1,9 @@
 """SI Fig. 5b: hoop strain around the mid circle over one wavelength, with the height profile.
 
 Sample w = 0.33, t = 1.33e-3, m = 10 at Δ = 0.267 (mode 10 imposed; the one-wavelength
-sector shows one trough and one peak, as the paper's panel does).  Red: the FvK hoop strain
-of each element of the ring just outside the mid circle, against its reference angle θ; red
+sector shows one trough and one peak, as the paper's panel does).  Red: the hoop strain the
+energy sees (FvK's, or Green's in exact kinematics) of each element of the ring just outside
+the mid circle, against its reference angle θ; red
 dashed: the 3-D bond-length change of the mid circle's node ring.  Blue: the height of the
 mid circle.  Vertical lines: cone-triangle boundaries of the model on the mid circle, placed
 by the best rotation of the model's mid-circle heights onto the simulated ones.
@@ -41,6 +42,14 @@ def element_hoop_strain(setup, x: np.ndarray) -> np.ndarray:
     e = np.array([-np.sin(theta), np.cos(theta)])
     hoop = np.einsum("ie,ije...,je->e...", e, eps, e)
     return (hoop * dx).sum(axis=1) / dx.sum(axis=1)
+
+
+def element_name(scene) -> str:
+    """The discretization whose strain the figure shows, e.g. ``"Morley + P3 membrane"``."""
+    if scene.kinematics == "exact":
+        return "Argyris, all three displacement components"
+    bending = {"morley": "Morley", "dkt": "DKT"}.get(scene.bending, scene.bending)
+    return f"{bending} + P{scene.membrane_order} membrane"
 
 
 def half_wave_offset(theta: np.ndarray | float, crest: float, period: float) -> np.ndarray:
@@ -94,16 +103,17 @@ def make(out: Path, size: Size) -> dict:
     _, label = on_sheet.heights(circle, fit["phi"])
     change = np.flatnonzero((label[1:] != label[:-1]) & (label[1:] >= 0) & (label[:-1] >= 0))
     boundaries = (0.5 * (dense[change] + dense[change + 1])).tolist()
+    strain = "Green" if setup.scene.kinematics == "exact" else "FvK"
     plt = pyplot()
     fig, (ax, ax_bond) = plt.subplots(2, 1, figsize=(6.5, 6), sharex=True,
                                       height_ratios=(2, 1))
-    ax.plot(np.degrees(theta_el), hoop, "-", color="C3", lw=1.2, label="FvK hoop strain")
+    ax.plot(np.degrees(theta_el), hoop, "-", color="C3", lw=1.2, label=f"{strain} hoop strain")
     ax_bond.plot(np.degrees(theta_bond), bond, "--", color="C3", lw=0.8)
     ax_bond.set(xlabel="reference angle θ (deg)", ylabel="bond-length strain")
     for b in boundaries:
         ax.axvline(np.degrees(b), color="k", lw=1)
         ax_bond.axvline(np.degrees(b), color="k", lw=1)
-    ax.set(ylabel=r"$\epsilon_{\theta\theta}$ (FvK)")
+    ax.set(ylabel=rf"$\epsilon_{{\theta\theta}}$ ({strain})")
     twin = ax.twinx()
     # Close the wavelength: the node on the second cut is the first node's image.
     twin.plot(np.degrees(np.r_[theta_nodes, 2 * np.pi / M]), np.r_[P[2], P[2][0]], color="C0",
@@ -122,7 +132,7 @@ def make(out: Path, size: Size) -> dict:
     halves = hoop.reshape(2, -1)
     asymmetry = float(np.abs(halves[0] - halves[1]).max() / max(np.ptp(hoop), 1e-300))
     comparison = [
-        row("mean FvK hoop strain on the mid circle", "compressive, bending-strain sized",
+        row(f"mean {strain} hoop strain on the mid circle", "compressive, bending-strain sized",
             float(hoop.mean()), "area weights equal within the ring"),
         row("strain extrema (offset from the nearest height crest or trough)",
             "at peaks and troughs",
@@ -130,12 +140,12 @@ def make(out: Path, size: Size) -> dict:
             f"wavelength {np.degrees(period):.0f}°; the strain repeats every half wavelength "
             f"(to {asymmetry:.1e} of its range), so each extremum is beside both"),
         row("two-element oscillation (max |second difference| / range)", "strong near extrema",
-            zigzag, "Morley + P3 membrane; the paper's S4R shells oscillate"),
+            zigzag, f"{element_name(setup.scene)}; the paper's S4R shells oscillate"),
         row("cone-triangle boundaries per wavelength", "4 (two triangles, two cones; two drawn)",
             len(boundaries),
             f"model rotated by {fixed(fit['phi'])} rad (RMS height difference {fit['rms']:.2e})"),
         row("mean bond-length strain", "not given", float(bond.mean()),
-            "3-D length change of the mid node ring, for comparison with the FvK mean"),
+            f"3-D length change of the mid node ring, for comparison with the {strain} mean"),
     ]
     data = {"w": W, "t": T, "m": last["m"], "delta": last["delta"],
             "mean_hoop": float(hoop.mean()),
