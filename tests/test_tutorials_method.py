@@ -129,6 +129,11 @@ def test_cylinder_newton_constraints_locking_and_certificate(capsys):
     figure = tutorial.locking_figure(rows)
     assert len(figure.axes[0].lines) == 5
 
+    # The text's numbers at nu = 0.475, to the digits it prints.
+    measured, estimate = tutorial.anticlastic()
+    assert round(100 * measured, 3) == -1.168 and round(100 * estimate, 3) == -1.156
+    assert round(100 * (measured / estimate - 1), 1) == 1.1
+
 
 def test_buckling_thresholds_tilt_inertia_and_disc(capsys):
     """Delta_c(m) rises from m = 2, the tilt is critical at 0, the disc meets the Bessel roots.

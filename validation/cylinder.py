@@ -27,7 +27,7 @@ from annulus.engine.fvk import FvKProblem
 from annulus.engine.material import Material
 from annulus.engine.mesh import rectangle
 from annulus.engine.space import FvKSpace
-from annulus.solve.continuation import predict
+from annulus.solve.continuation import PathOptions, predict
 from annulus.solve.minimizer import NewtonOptions, SolveResult, minimize
 
 
@@ -113,7 +113,12 @@ def _constraint(case: CylinderCase, space: FvKSpace, load: float) -> AffineConst
 def run(case: CylinderCase | None = None) -> CylinderResult:
     """Roll the sheet up in ``case.load_steps`` equal curvature increments and return its energy.
 
-    Each increment starts from :func:`annulus.solve.continuation.predict`.
+    Each increment starts from :func:`annulus.solve.continuation.predict`.  The first one,
+    from the flat sheet, descends through indefinite tangents at nu != 0 (the free edges
+    curl anticlastically): 32 iterations, 16 of them along negative curvature, on the
+    default 16 x 16 mesh at nu = 0.475.  So every solve gets the descent budget of a snap,
+    :attr:`annulus.solve.continuation.PathOptions.snap_iterations`, rather than the 30 of
+    an ordinary step.
 
     Raises
     ------
@@ -125,7 +130,8 @@ def run(case: CylinderCase | None = None) -> CylinderResult:
     mesh = rectangle(case.length, case.width, case.nx, case.ny, case.grading)
     space = FvKSpace(mesh, case.membrane_order, case.bending)
     problem = FvKProblem(space, case.material)
-    options = NewtonOptions(energy_scale=1e-6 * exact_energy(case))
+    options = NewtonOptions(energy_scale=1e-6 * exact_energy(case),
+                            max_iterations=PathOptions().snap_iterations)
     states, loads = [np.zeros(space.size)], [0.0]
     constraints = [_constraint(case, space, 0.0)]
     solves = []

@@ -379,8 +379,10 @@ if __name__ == "__main__":
           f"(B pi = {exact_energy(CylinderCase()):.4e} J at nu = 0.475)")
 
 # %% [markdown]
-# The measured −1.17 % is within 1 % of the linear estimate −1.156 %
-# (`docs/validation.md` has the mesh series).
+# The measured −1.168 % lies 1.1 % beyond the linear estimate −1.156 %
+# (`docs/validation.md` has the mesh series and why they differ). The first load step,
+# from the flat sheet, descends through indefinite tangents while the free edges curl:
+# `run` gives each solve the descent budget of a snap.
 #
 # ## Exercises
 #
