@@ -139,9 +139,13 @@ def test_resume_from_a_truncated_real_checkpoint(tmp_path, capsys):
     assert "not a readable checkpoint" in err and len(err.strip().splitlines()) == 1
 
 
-def test_cylinder_without_convergence_is_one_line_and_exit_1(capsys):
-    """nu = 0.49, t = 1e-4: valid input the Newton solver does not roll up (60 iterations)."""
-    assert main(CYLINDER + ["--nu", "0.49", "--t", "1e-4"]) == 1
+def test_cylinder_without_convergence_is_one_line_and_exit_1(capsys, monkeypatch):
+    """A solve that stops unconverged is one line and exit 1: here the default cylinder with
+    an iteration budget of 10, where its first load step needs 32 (validation.cylinder.run)."""
+    import validation.cylinder
+
+    monkeypatch.setattr(validation.cylinder, "ITERATIONS", 10)
+    assert main(CYLINDER) == 1
     err = capsys.readouterr().err
     assert "did not converge" in err and len(err.strip().splitlines()) == 1
 

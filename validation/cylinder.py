@@ -51,6 +51,11 @@ class CylinderCase:
     load_steps: int = 4
 
 
+#: Iteration budget of every load step's solve: that of a snap descent in
+#: :func:`annulus.solve.continuation.follow` (see :func:`run`).
+ITERATIONS = PathOptions().snap_iterations
+
+
 @dataclass
 class CylinderResult:
     """Energy of the rolled sheet against the exact value."""
@@ -116,9 +121,8 @@ def run(case: CylinderCase | None = None) -> CylinderResult:
     Each increment starts from :func:`annulus.solve.continuation.predict`.  The first one,
     from the flat sheet, descends through indefinite tangents at nu != 0 (the free edges
     curl anticlastically): 32 iterations, 16 of them along negative curvature, on the
-    default 16 x 16 mesh at nu = 0.475.  So every solve gets the descent budget of a snap,
-    :attr:`annulus.solve.continuation.PathOptions.snap_iterations`, rather than the 30 of
-    an ordinary step.
+    default 16 x 16 mesh at nu = 0.475, 95 at t = 1e-4 and nu = 0.49.  So every solve gets
+    :data:`ITERATIONS`, the descent budget of a snap, rather than the 30 of an ordinary step.
 
     Raises
     ------
@@ -130,8 +134,7 @@ def run(case: CylinderCase | None = None) -> CylinderResult:
     mesh = rectangle(case.length, case.width, case.nx, case.ny, case.grading)
     space = FvKSpace(mesh, case.membrane_order, case.bending)
     problem = FvKProblem(space, case.material)
-    options = NewtonOptions(energy_scale=1e-6 * exact_energy(case),
-                            max_iterations=PathOptions().snap_iterations)
+    options = NewtonOptions(energy_scale=1e-6 * exact_energy(case), max_iterations=ITERATIONS)
     states, loads = [np.zeros(space.size)], [0.0]
     constraints = [_constraint(case, space, 0.0)]
     solves = []
