@@ -122,3 +122,4 @@ def test_s5b_names_the_discretization_of_its_kinematics(exact_run):
     assert figS5b.element_name(setup.scene) == "Argyris, all three displacement components"
     fvk = load_scene(None, {"bending": "dkt", "membrane_order": 2})
     assert figS5b.element_name(fvk) == "DKT + P2 membrane"
+    assert figS5b.element_name(load_scene(None, {"bending": "argyris"})) == "Argyris + P3 membrane"

@@ -48,7 +48,7 @@ def element_name(scene) -> str:
     """The discretization whose strain the figure shows, e.g. ``"Morley + P3 membrane"``."""
     if scene.kinematics == "exact":
         return "Argyris, all three displacement components"
-    bending = {"morley": "Morley", "dkt": "DKT"}.get(scene.bending, scene.bending)
+    bending = {"morley": "Morley", "dkt": "DKT", "argyris": "Argyris"}[scene.bending]
     return f"{bending} + P{scene.membrane_order} membrane"
 
 
