@@ -52,6 +52,9 @@ def make(out: Path, size: Size) -> dict:
     tilde = d / (1 + W)
     slope_term = radial_slope_strain(record)
     exact = record["params"]["kinematics"] == "exact"
+    why = ("the leading term of the shortening 1 − √(1 − w_r²) of an inextensible radial line's "
+           "projection" if exact else
+           "an FvK-inextensible radial line with a slope shortens its projection by this much")
     comparison = [
         row("sign at large Δ", "negative", "negative" if strain[-1] < 0 else "positive",
             "paper: 'negative, contrary to expectations'"),
@@ -60,10 +63,7 @@ def make(out: Path, size: Size) -> dict:
             float(strain[-1]), "the projection ignores the height change along radial lines "
                                "(paper, Sec. 'Radial strain'); Fig. 4b lists the hoop strain"),
         row(f"{'' if exact else 'FvK '}radial-slope term −(1/w)⟨∫ ½ w_r² dr⟩ at the last Δ",
-            "–", slope_term, f"{slope_term / strain[-1]:.0%} of the apparent strain: "
-            + ("the leading term of the shortening 1 − √(1 − w_r²) of an inextensible radial "
-               "line's projection" if exact else "an FvK-inextensible radial line with a "
-               "slope shortens its projection by this much")),
+            "–", slope_term, f"{slope_term / strain[-1]:.0%} of the apparent strain: {why}"),
         row("m", M, steps[-1]["m"], "imposed mode"),
     ]
     data = {"w": W, "t": T, "m": steps[-1]["m"], "delta": d.tolist(),
