@@ -43,6 +43,7 @@ nav:
       - Wavenumber selection: wavenumber.md
       - The dynamic wavenumber study: wavenumber_study.md
       - The wavenumber over (t, w): wavenumber_grid.md
+      - Does the wavenumber arrest?: wavenumber_arrest.md
   - User guide:
       - Runs: inner_lame.md
       - Scene keys: scene_keys.md

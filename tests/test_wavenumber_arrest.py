@@ -50,6 +50,8 @@ def test_m_at_takes_the_last_step_at_or_before():
 def test_held_from_is_where_the_final_value_starts():
     assert study.held_from(HISTORY) == 0.04  # sign count: 12 from 0.04
     assert study.held_from(HISTORY, 1) == 0.12  # the Fourier m left 12 at 0.08
+    assert study.held_from(HISTORY, 1, within=1) == 0.03  # 13, 12, 13, 12 from 0.03
+    assert study.held_from(HISTORY, within=1) == 0.03  # sign count 13 at 0.03, 14 before
 
 
 def test_delta_exponent_over_the_last_factor_three():

@@ -21,7 +21,8 @@ For each case the table has the sign count m of w on the outer rim and the domin
 mode of w - w0 at Delta = 0.025, 0.05, 0.1 and 0.2 (``marks``, None where the run did not
 get there), the Delta from which the sign count holds its final value (``held_from``) and
 the factor ``delta_reached / held_from``: a complete run is **arrested** when that factor is
-at least 3 (m constant over a factor 3 in Delta).  The kinetic criterion: the largest K/E
+at least 3 (m constant over a factor 3 in Delta); ``held_within_one_from`` is the Delta from
+which it stays within one of the final value.  The kinetic criterion: the largest K/E
 after the onset (the first step with max |w - w0| > t) and the Delta after which K/E stays at
 or below 5 %.  The fits take m at Delta = 0.1 (``fit_delta``) of every run of the cross
 that got there (a run to the ramp's end passes 0.1 step for step as one ended there):
@@ -71,7 +72,7 @@ QUICK = {"points": ((5e-3, 0.5, 2, 32), (2.5e-3, 0.5, 2, 48), (5e-3, 1.0, 2, 32)
 TICKS = (6, 8, 10, 12, 15, 20, 25, 30, 40)
 COLUMNS = ["case", "t", "w", "mesh", "seed", "ramp_time", "status", "delta_reached",
            "m_sign", "m_fourier_dw", "marks", "m_sign_fit", "m_fourier_dw_fit", "held_from",
-           "held_factor", "arrested",
+           "held_factor", "held_within_one_from", "arrested",
            "onset_delta", "kinetic_max_after_onset", "delta_below_criterion", "steps",
            "factorizations", "cpu_s"]
 
@@ -102,11 +103,12 @@ def m_at(history: list[list], delta: float, column: int = 2) -> int | None:
     return [h for h in history if h[0] <= delta * (1 + 1e-9)][-1][column]
 
 
-def held_from(history: list[list], column: int = 2) -> float:
-    """The smallest Delta from which the m of ``column`` stays at its final value."""
+def held_from(history: list[list], column: int = 2, within: int = 0) -> float:
+    """The smallest Delta from which the m of ``column`` stays within ``within`` of its
+    final value (0: at it)."""
     final, start = history[-1][column], history[-1][0]
     for h in reversed(history):
-        if h[column] != final:
+        if abs(h[column] - final) > within:
             break
         start = h[0]
     return start
@@ -127,6 +129,7 @@ def row(name: str, overrides: dict, out: Path, study: dict, run: bool) -> dict |
             "m_sign_fit": m_at(history, at), "m_fourier_dw_fit": m_at(history, at, 1),
             "m_sign_fit_early": m_at(history, at / ARREST_FACTOR),
             "held_from": start, "held_factor": factor,
+            "held_within_one_from": float(held_from(history, within=1)),
             "arrested": bool(summary["status"] == "complete" and factor >= ARREST_FACTOR)}
 
 
