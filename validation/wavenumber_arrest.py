@@ -187,9 +187,6 @@ def plot(rows: list[dict], study: dict, fits: dict, out: Path) -> None:
                        label="Pal 2022: m ~ Delta^(1/6)")
     axes[0].set_xlim(study["marks"][0] / 10, study["base"]["delta_max"] * 1.1)
     axes[0].set(xlabel="Delta", ylabel="m (sign changes of w on the outer rim)")
-    for ax in axes:
-        ax.set_yticks(TICKS, [f"{m}" for m in TICKS])
-        ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     axes[0].legend(fontsize=5, ncol=2)
     t0, w0 = study["points"][0][:2]
     cross = on_cross(rows, study)
@@ -209,6 +206,9 @@ def plot(rows: list[dict], study: dict, fits: dict, out: Path) -> None:
             ax.legend(fontsize=7)
         ax.set(xlabel=f"{key} ({fixed[0]} = {fixed[1]:g})",
                ylabel=f"m at Delta = {study['fit_delta']:g} (sign count; colour: seed)")
+    for ax in axes:  # after the log axes exist: plain labels, no minor ones
+        ax.set_yticks(TICKS, [f"{m}" for m in TICKS])
+        ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     fig.tight_layout()
     fig.savefig(out / "arrest.png", dpi=120)
     plt.close(fig)
