@@ -272,6 +272,25 @@ def collect(args: argparse.Namespace, every: dict, row_of, write_rows) -> list[d
     return rows
 
 
+
+def run_study(prog: str, args: argparse.Namespace, every: dict, row_of, write_rows, plot,
+              columns: list[str]) -> int:
+    """The body of a study's ``main``: check ``--only``, collect the rows into ``args.out``
+    (``row_of(name, overrides, out, run)``), write them (``write_rows(rows, out)`` returns
+    the fits), plot (``plot(rows, fits, out)``) and print the table and the fits."""
+    if not known_cases(prog, args.only, every):
+        return 2
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = collect(args, every, lambda name, overrides, run: row_of(name, overrides, out, run),
+                   lambda rows: write_rows(rows, out))
+    fits = write_rows(rows, out)
+    plot(rows, fits, out)
+    for r in rows:
+        print(" | ".join(str(r[c]) for c in columns))
+    print(json.dumps(fits, indent=1))
+    return 0
+
 def main(argv: list[str] | None = None) -> int:
     """Run (or read back) the cases, write the table and the plot."""
     parser = study_parser(__doc__, "runs/wavenumber_convergence")

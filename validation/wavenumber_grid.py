@@ -52,7 +52,7 @@ from pathlib import Path
 
 import numpy as np
 
-from validation.wavenumber_convergence import collect, known_cases, run_case, study_parser
+from validation.wavenumber_convergence import run_case, run_study, study_parser
 
 #: The grid protocol: the medium study's converged settings, the 2-60 band with equal
 #: weights, ended at 0.05.
@@ -219,23 +219,13 @@ def plot(rows: list[dict], study: dict, fits: dict, out: Path) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Run (or read back) the cases, write the table, the fits and the plot."""
-    parser = study_parser(__doc__, "runs/wavenumber_grid")
-    args = parser.parse_args(argv)
+    args = study_parser(__doc__, "runs/wavenumber_grid").parse_args(argv)
     study = QUICK if args.quick else FULL
-    every = cases(study)
-    if not known_cases("wavenumber_grid", args.only, every):
-        return 2
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    rows = collect(args, every, lambda name, overrides, run: row(
-        name, overrides, out, study["early"], run), lambda rows: write(rows, study, out))
-    fits = write(rows, study, out)
-    plot(rows, study, fits, out)
-    for r in rows:
-        print(" | ".join(str(r[c]) for c in COLUMNS))
-    print(json.dumps(fits, indent=1))
-    return 0
-
+    return run_study("wavenumber_grid", args, cases(study),
+                     lambda name, overrides, out, run: row(
+                         name, overrides, out, study["early"], run),
+                     lambda rows, out: write(rows, study, out),
+                     lambda rows, fits, out: plot(rows, study, fits, out), COLUMNS)
 
 if __name__ == "__main__":
     sys.exit(main())
