@@ -260,14 +260,28 @@ def memory_warning(unknowns: int, kinematics: str, available: float | None) -> s
             f"(--sector) or a coarser mesh needs less")
 
 
-def load_checkpoint(folder: Path) -> tuple[dict, PathState | DynamicState]:
-    """The record and path state of an interrupted run.
+def load_checkpoint(folder: Path, end_delta: float | None = None
+                    ) -> tuple[dict, PathState | DynamicState]:
+    """The record and path state of an interrupted run, or of a dynamic run to extend.
+
+    Parameters
+    ----------
+    folder : Path
+        The run folder.
+    end_delta : float, optional
+        Extend a complete fully dynamic run that ended at its ``end_delta`` to this later
+        Delta on the same ramp: the record comes back with this ``end_delta`` in its
+        ``params``, and resuming from the returned state integrates on from the last step.
+        It differs from one run straight to ``end_delta`` only by the shortened step that
+        landed on the first run's end (a step within the error tolerance like any other).
 
     Raises
     ------
     ValueError
         If ``folder`` holds no checkpoint, a damaged one (truncated, not written by
-        ``annulus run``, inconsistent), or the run is already complete.
+        ``annulus run``, inconsistent), or the run is already complete (without
+        ``end_delta``); with ``end_delta``, if the run is not a dynamic run that ended at
+        an earlier ``end_delta`` of its ramp, or ``end_delta`` is not later.
     """
     path_npz = Path(folder) / "state.npz"
     if not path_npz.is_file():
@@ -298,9 +312,28 @@ def load_checkpoint(folder: Path) -> tuple[dict, PathState | DynamicState]:
         status = json.loads((Path(folder) / "result.json").read_text()).get("status")
     except (OSError, ValueError, AttributeError):
         status = record.get("status")
+    if end_delta is not None:
+        return _extended(folder, record, path, status, end_delta), path
     if status == "complete":
         raise ValueError(f"the run in {folder} is already complete")
     return record, path
+
+
+def _extended(folder: Path, record: dict, state: PathState | DynamicState, status: str,
+              end_delta: float) -> dict:
+    """``record`` of the complete dynamic run in ``folder`` with its ``end_delta`` moved on."""
+    params = record["params"]
+    ended = float(params.get("end_delta", 1.0))
+    if (not isinstance(state, DynamicState) or status != "complete"
+            or ended >= float(params["delta_max"])):
+        raise ValueError(f"only a complete dynamic run that ended at its end_delta before the "
+                         f"ramp's end can be extended; the run in {folder} is {status}, "
+                         f"protocol {params.get('protocol')}, end_delta {ended:g} of "
+                         f"delta_max {float(params['delta_max']):g}")
+    if end_delta <= ended:
+        raise ValueError(f"end_delta {end_delta:g} does not extend the run in {folder}, "
+                         f"which ended at end_delta {ended:g}")
+    return {**record, "params": {**params, "end_delta": float(end_delta)}}
 
 
 def run_scene(

@@ -270,6 +270,41 @@ def test_end_delta_ends_the_run_on_the_same_ramp(tmp_path):
             b["time"], b["delta"], b["energy_elastic"])
 
 
+def test_a_run_to_end_delta_extends_to_the_ramps_end(tmp_path, capsys):
+    """``--resume DIR --end-delta`` continues a complete run that ended at its end_delta:
+    its steps are kept verbatim and it ends where the run straight to delta_max does."""
+    full = run_scene(load_scene(None, SMALL), tmp_path / "full")
+    join = len(full["steps"]) // 2
+    end = full["steps"][join - 1]["delta"]  # a step boundary of the straight run
+    early = run_scene(load_scene(None, {**SMALL, "end_delta": end}), tmp_path / "early")
+    assert len(early["steps"]) == join
+    assert main(["run", "--resume", str(tmp_path / "early"), "--end-delta", "1",
+                 "--quiet"]) == 0
+    capsys.readouterr()
+    done = json.loads((tmp_path / "early" / "result.json").read_text())
+    assert done["status"] == "complete" and done["params"]["end_delta"] == 1.0
+    assert done["steps"][:join] == early["steps"]
+    assert done["steps"][-1]["delta"] == pytest.approx(SMALL["delta_max"])
+    # The join lands on the straight run's step time up to the round-off of inverting the
+    # ramp (3e-17 s here), which is enough to refuse the carried factorization there; from
+    # then on the two are integrations of one ramp on different step sequences, apart by
+    # the time-step error: 7e-4 in the final elastic energy when measured, 1e-2 a margin
+    # of 14.
+    assert done["steps"][-1]["energy_elastic"] == pytest.approx(
+        full["steps"][-1]["energy_elastic"], rel=1e-2)
+
+
+@pytest.mark.parametrize("end, message", [(0.01, "does not extend"),
+                                          (None, "only a complete dynamic run")])
+def test_extending_needs_an_earlier_end_delta(tmp_path, capsys, end, message):
+    folder = tmp_path / "run"
+    run_scene(load_scene(None, {**SMALL, **({"end_delta": 0.015} if end else {})}), folder)
+    code = main(["run", "--resume", str(folder), "--end-delta", str(end or 0.02), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+
+
 @pytest.mark.parametrize("extra", [{"protocol": "static"}, {"dynamic_until": 0.01}])
 def test_end_delta_only_ends_a_fully_dynamic_run(extra):
     with pytest.raises(ValueError, match="end_delta"):

@@ -12,6 +12,7 @@ import math
 import pytest
 
 from validation import wavenumber_arrest as study
+from validation import wavenumber_convergence as convergence
 from validation import wavenumber_grid as grid
 
 
@@ -28,7 +29,8 @@ def test_the_cases_of_the_full_study():
                for c in cases.values())
     centre = cases["t0.005_w0.5_seed0"]
     to_the_end = {name for name, c in cases.items() if c["end_delta"] == study.RAMP_END}
-    assert to_the_end == {"t0.005_w0.5_seed0", "ramp16_seed0", "ramp100_seed0"}
+    assert to_the_end == {"t0.005_w0.5_seed0", "t0.00125_w0.5_seed0", "ramp16_seed0",
+                          "ramp100_seed0"}
     assert all(c["end_delta"] == 0.1 for name, c in cases.items() if name not in to_the_end)
     assert centre["ramp_time"] == 40.0
     assert cases["mesh288_seed0"] == {**centre, "n_r": 12, "n_theta": 288, "end_delta": 0.1}
@@ -80,8 +82,8 @@ def test_quick_study_writes_table_fits_and_plot(quick):
         record = json.loads((out / name / "result.json").read_text())
         steps = [s for s in record["steps"] if s.get("stage") == "dynamic"]
         assert row["status"] == record["status"] == "complete"
-        end = study.QUICK["base"]["delta_max" if name == only[0] else "end_delta"]
-        assert steps[-1]["delta"] == pytest.approx(end)  # the centre's seed 0 to the end
+        end = min(study.cases(study.QUICK)[name]["end_delta"], study.QUICK["base"]["delta_max"])
+        assert steps[-1]["delta"] == pytest.approx(end)  # the centre and thinnest to the end
         assert (row["m_sign"], row["m_fourier_dw"]) == (steps[-1]["m"], steps[-1]["m_fourier_dw"])
         mark = study.QUICK["marks"][1]
         before = [s for s in steps if s["delta"] <= mark * (1 + 1e-9)][-1]
@@ -103,3 +105,18 @@ def test_unknown_case_is_refused(tmp_path, capsys):
     assert study.main(["--quick", "--out", str(tmp_path), "--only", "t1_w1_seed9"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "unknown cases" in err[0]
+
+
+def test_a_case_that_ended_earlier_is_extended(tmp_path):
+    """A case run on to the ramp's end from a complete run that ended at end_delta keeps
+    that run's steps and adds its CPU seconds."""
+    case = study.cases(study.QUICK)["t0.005_w1_seed0"]
+    early = convergence.run_case("c", case, tmp_path, 0.005)
+    steps = json.loads((tmp_path / "c" / "result.json").read_text())["steps"]
+    on = convergence.run_case("c", {**case, "end_delta": study.RAMP_END}, tmp_path, 0.005)
+    record = json.loads((tmp_path / "c" / "result.json").read_text())
+    assert record["status"] == "complete" and record["steps"][:len(steps)] == steps
+    assert on["delta_reached"] == pytest.approx(case["delta_max"])
+    assert early["delta_reached"] == pytest.approx(case["end_delta"])
+    assert on["cpu_s"] > early["cpu_s"]
+    assert float((tmp_path / "c" / "cpu_s.txt").read_text()) == on["cpu_s"]

@@ -8,11 +8,12 @@ stopped.  This study ramps the rim ten times slower, Delta_max = 0.2 over T = 40
 smooth step, 0.005 per second on average), with the grid's settings otherwise
 (equal-weight random start in the band 2-60 at 0.01 t, average acceleration,
 ``step_tolerance`` 0.04, c = 5 1/s, full annulus), and ends every run at Delta = 0.1 on
-that ramp (``end_delta``) but two, which run to the ramp's end:
+that ramp (``end_delta``) but four, which run to the ramp's end:
 
 - ``t{t}_w{w}_seed{s}``: the grid's cross (t = 5e-3, 2.5e-3, 1.25e-3 at w = 0.5; w = 0.25,
-  1 at t = 5e-3) on its meshes, seeds 0 and 1; the centre's seed 0 (t = 5e-3, w = 0.5)
-  runs to Delta = 0.2;
+  1 at t = 5e-3) on its meshes, seeds 0 and 1; seed 0 of the centre (t = 5e-3, w = 0.5)
+  and of the thinnest sheet (t = 1.25e-3, whose m moved by one at Delta = 0.038) run to
+  Delta = 0.2;
 - ``ramp{T}_seed0``: the centre at T = 16 and 100 s, to Delta = 0.2: an arrested m does not
   depend on the ramp;
 - ``mesh288_seed0``: the centre at 12 x 288, 1.5 times finer both ways.
@@ -34,8 +35,9 @@ Run: ``python -m validation.wavenumber_arrest [--out DIR] [--only CASE ...] [--n
 [--quick]``.  Writes ``DIR/arrest.json``, ``DIR/arrest.csv`` and ``DIR/arrest.png``; the
 cases run one after the other in this process, each in ``DIR/CASE``, and a complete run
 there with the same scene is read instead of rerun (an interrupted one, continued with
-``annulus run --resume DIR/CASE``, enters the table as a partial row), so several processes
-with ``--only`` share the work.  ``--quick`` runs a small version (2 x 32 and 2 x 48
+``annulus run --resume DIR/CASE``, enters the table as a partial row; a complete one that
+ended at Delta = 0.1 is extended to the ramp's end when its case runs on), so several
+processes with ``--only`` share the work.  ``--quick`` runs a small version (2 x 32 and 2 x 48
 meshes, Delta to 0.01 and 0.02) in seconds; its numbers mean nothing about the sheet.
 """
 
@@ -87,8 +89,9 @@ def cases(study: dict) -> dict[str, dict]:
     for seed in study["seeds"]:
         for t, w, n_r, n_theta in study["points"]:
             out[f"t{t:g}_w{w:g}_seed{seed}"] = point(t, w, n_r, n_theta, seed)
-    centre = study["points"][0]
-    out[f"t{centre[0]:g}_w{centre[1]:g}_seed0"]["end_delta"] = RAMP_END
+    centre, thinnest = study["points"][0], min(study["points"])
+    for t, w, *_ in (centre, thinnest):
+        out[f"t{t:g}_w{w:g}_seed0"]["end_delta"] = RAMP_END
     for ramp in study["ramps"]:
         out[f"ramp{ramp:g}_seed0"] = point(*centre, 0, ramp_time=ramp, end_delta=RAMP_END)
     out[f"mesh{study['mesh'][1]}_seed0"] = point(*centre[:2], *study["mesh"], 0)

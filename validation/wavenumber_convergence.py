@@ -50,7 +50,7 @@ from pathlib import Path
 
 from annulus.observe.validity import kinetic_summary
 from annulus.scenes.scene import Scene, load_scene
-from annulus.simulation import run_scene
+from annulus.simulation import load_checkpoint, run_scene
 
 #: The medium scene of docs/wavenumber_study.md (cheap enough for a study over seeds).
 BASE = {"w": 0.5, "t": 5e-3, "imperfection": "random", "amplitude": 0.01,
@@ -107,6 +107,8 @@ def run_case(name: str, overrides: dict, out: Path, compare: float,
              run: bool = True) -> dict | None:
     """Run one case into ``out/name`` (or read it back), and its row of the table.
 
+    A complete run of the same scene that ended at an earlier ``end_delta`` of the same
+    ramp is extended from its last step; the CPU seconds are then those of both parts.
     With ``run`` false nothing is run: the row of a run found in ``out/name`` (also an
     interrupted or failed one, marked by its ``status``), or None.
     """
@@ -115,15 +117,37 @@ def run_case(name: str, overrides: dict, out: Path, compare: float,
     record, cpu = _finished(folder, scene, partial=not run), None
     if record is None and not run:
         return None
+    spent = folder / "cpu_s.txt"
     if record is None:
-        print(f"  running {name} ...", file=sys.stderr, flush=True)
+        earlier = _extendable(folder, scene)
+        print(f"  {'extending' if earlier else 'running'} {name} ...", file=sys.stderr,
+              flush=True)
         tic = time.process_time()
-        record = run_scene(scene, folder, overwrite=True)
-        cpu = round(time.process_time() - tic, 1)
-        (folder / "cpu_s.txt").write_text(f"{cpu:.1f}\n")
-    elif (folder / "cpu_s.txt").exists():
-        cpu = float((folder / "cpu_s.txt").read_text())
+        if earlier:  # the run to an earlier end_delta is the first part of this one
+            before = float(spent.read_text()) if spent.exists() else None
+            record = run_scene(scene, folder, resume=load_checkpoint(folder, scene.end_delta))
+        else:
+            before = 0.0
+            record = run_scene(scene, folder, overwrite=True)
+        spent.unlink(missing_ok=True)  # the CPU of a part alone is not the run's
+        if before is not None:
+            cpu = round(before + time.process_time() - tic, 1)
+            spent.write_text(f"{cpu:.1f}\n")
+    elif spent.exists():
+        cpu = float(spent.read_text())
     return summarize(name, scene, record, cpu, compare)
+
+
+def _extendable(folder: Path, scene: Scene) -> bool:
+    """Whether ``folder`` holds a complete run of ``scene`` that ended at an earlier
+    ``end_delta`` of the same ramp (``annulus run --resume DIR --end-delta``)."""
+    path = folder / "result.json"
+    if not path.exists():
+        return False
+    record = json.loads(path.read_text())
+    params = record["params"]
+    return (record["status"] == "complete" and params.get("end_delta", 1.0) < scene.end_delta
+            and load_scene(None, {**params, "end_delta": scene.end_delta}) == scene)
 
 
 def _finished(folder: Path, scene: Scene, partial: bool = False) -> dict | None:

@@ -23,11 +23,14 @@ def run(args: argparse.Namespace) -> int:
     overrides = {key: getattr(args, key) for key in RUN_FLAGS}
     resume = None
     if args.resume is not None:
+        # --end-delta is the one input a resume takes: it extends a run that ended there.
+        extend = overrides.pop("end_delta")
         given = [flag(key) for key, value in overrides.items() if value is not None]
         if given or args.scene is not None or args.overwrite:
             dropped = given + ([args.scene] if args.scene else []) + (
                 ["--overwrite"] if args.overwrite else [])
-            raise UsageError(f"--resume continues a run with its own inputs; drop {dropped} "
+            raise UsageError(f"--resume continues a run with its own inputs (--end-delta alone "
+                             f"extends a dynamic run); drop {dropped} "
                              f"(other inputs are a new run: give them with another --out; "
                              f"this run's inputs are in {Path(args.resume) / 'result.json'})")
         if args.out is not None and Path(args.out).resolve() != Path(args.resume).resolve():
@@ -35,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
                              f"drop --out {args.out}")
         folder = Path(args.resume)
         with user_input():
-            resume = load_checkpoint(folder)
+            resume = load_checkpoint(folder, extend)
             scene = load_scene(None, resume[0]["params"])
         done = len(resume[0]["steps"])
     else:
@@ -108,5 +111,7 @@ def add(commands) -> None:
                         help="replace a previous run in --out")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--resume", default=None, metavar="DIR",
-                        help="continue an interrupted run from its last accepted step")
+                        help="continue an interrupted run from its last accepted step; "
+                        "with --end-delta, extend a complete dynamic run that ended at its "
+                        "end_delta to that later Delta on the same ramp")
     parser.set_defaults(handler=run)
