@@ -84,7 +84,7 @@ def test_a_small_full_annulus_against_its_sector(tmp_path, capsys):
     assert row["m"] == last["m"] and row["u_sim"] == spread.outer_energy(last)
     columns = 96 / last["m"]
     assert row["periodic_columns"] == sorted({int(np.floor(columns)), int(np.ceil(columns))})
-    sector = json.loads((tmp_path / "out" / f"periodic_m{row['m']}_{row['periodic_columns'][0]}"
+    sector = json.loads((tmp_path / "out" / f"periodic_full_{row['periodic_columns'][0]}"
                          / "result.json").read_text())
     assert sector["status"] == "complete" and sector["steps"][-1]["m"] == row["m"]
     assert sector["params"]["sector"] == 1 and sector["params"]["delta_max"] == last["delta"]

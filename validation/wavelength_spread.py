@@ -91,14 +91,13 @@ def outer_energy(step: dict) -> float:
     return step["energy"]["bending_outer"] + step["energy"]["stretching_outer"]
 
 
-def periodic(params: dict, m: int, columns: int, delta: float, out: Path) -> float:
+def periodic(params: dict, m: int, columns: int, delta: float, folder: Path) -> float:
     """``U_sim`` at ``delta`` of the quasi-static one-wavelength sector of ``params``' sheet
-    at ``mode m`` with ``columns`` element columns per wavelength."""
+    at ``mode m`` with ``columns`` element columns per wavelength, run in ``folder``."""
     scene = load_scene(None, {
         key: params[key] for key in ("w", "t", "E", "nu", "n_r", "amplitude", "membrane_order",
                                      "bending", "kinematics")} | {
         "imperfection": f"mode {m}", "sector": 1, "n_theta": columns * m, "delta_max": delta})
-    folder = out / f"periodic_m{m}_{columns}"
     path = folder / "result.json"
     record = json.loads(path.read_text()) if path.exists() else None
     if record is None or record["status"] != "complete" or load_scene(
@@ -122,8 +121,8 @@ def row(folder: Path, out: Path) -> dict:
     m, delta, n_theta = int(last["m"]), float(last["delta"]), int(params["n_theta"])
     rims = rim_spread(folder, params["w"])
     per = n_theta / m
-    each = {c: periodic(params, m, c, delta, out) for c in sorted({math.floor(per),
-                                                                   math.ceil(per)})}
+    each = {c: periodic(params, m, c, delta, out / f"periodic_{folder.name}_{c}")
+            for c in sorted({math.floor(per), math.ceil(per)})}
     if len(each) == 1:
         u_periodic = next(iter(each.values()))
     else:
