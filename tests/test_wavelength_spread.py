@@ -89,6 +89,9 @@ def test_a_small_full_annulus_against_its_sector(tmp_path, capsys):
     assert sector["status"] == "complete" and sector["steps"][-1]["m"] == row["m"]
     assert sector["params"]["sector"] == 1 and sector["params"]["delta_max"] == last["delta"]
     assert row["excess"] == pytest.approx(row["u_sim"] / row["u_sim_periodic"] - 1, abs=1e-15)
+    assert row["u_kappa"] == last["model"]["U_kappa_measured"]
+    assert row["kappa_excess"] == pytest.approx(
+        row["u_kappa"] / row["u_kappa_periodic"] - 1, abs=1e-15)
     assert 0 <= row["cv_outer"] < 1 and row["factor_outer"] >= 1
     with open(tmp_path / "out" / "spread.csv") as f:
         assert list(next(csv.DictReader(f))) == spread.COLUMNS

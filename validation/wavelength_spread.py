@@ -13,7 +13,8 @@ with CV the coefficient of variation of the lambda_i.  This script measures CV a
 the rims of complete full-annulus runs (the dynamic runs of ``validation.wavenumber_arrest``
 that end at rest at the ramp's end) and compares the outer-region energy ``U_sim``
 (bending + stretching over ``r - 1 >= w/4``, Fig. 5's) with that of the periodic state at
-the same m, t, w, Delta and mesh rows: a quasi-static one-wavelength sector (``sector 1``,
+the same m, t, w, Delta and mesh rows, and so does ``U_<kappa^2>`` (the cone's formula
+on the measured outer-rim curvature, Fig. 5's): a quasi-static one-wavelength sector (``sector 1``,
 ``mode m`` at the run's imperfection amplitude), on the two sector meshes whose columns per
 wavelength, ``floor`` and ``ceil`` of ``n_theta / m``, bracket the full run's, and
 interpolated linearly to it.
@@ -46,7 +47,8 @@ from annulus.simulation import run_scene
 
 COLUMNS = ["run", "t", "w", "n_r", "n_theta", "delta", "m", "kinetic_ratio", "cv_inner",
            "factor_inner", "cv_outer", "factor_outer", "u_sim", "u_sim_periodic",
-           "periodic_columns", "u_sim_periodic_each", "excess"]
+           "periodic_columns", "u_sim_periodic_each", "excess", "u_kappa",
+           "u_kappa_periodic", "kappa_excess"]
 
 
 def crossings(theta: np.ndarray, z: np.ndarray) -> np.ndarray:
@@ -91,9 +93,16 @@ def outer_energy(step: dict) -> float:
     return step["energy"]["bending_outer"] + step["energy"]["stretching_outer"]
 
 
-def periodic(params: dict, m: int, columns: int, delta: float, folder: Path) -> float:
-    """``U_sim`` at ``delta`` of the quasi-static one-wavelength sector of ``params``' sheet
-    at ``mode m`` with ``columns`` element columns per wavelength, run in ``folder``."""
+def energies(step: dict) -> tuple[float, float]:
+    """``U_sim`` and ``U_<kappa^2>`` (the cone formula on the measured outer-rim curvature,
+    Fig. 5's) of a step record (J)."""
+    return outer_energy(step), step["model"]["U_kappa_measured"]
+
+
+def periodic(params: dict, m: int, columns: int, delta: float,
+             folder: Path) -> tuple[float, float]:
+    """:func:`energies` at ``delta`` of the quasi-static one-wavelength sector of ``params``'
+    sheet at ``mode m`` with ``columns`` element columns per wavelength, run in ``folder``."""
     scene = load_scene(None, {
         key: params[key] for key in ("w", "t", "E", "nu", "n_r", "amplitude", "membrane_order",
                                      "bending", "kinematics")} | {
@@ -105,7 +114,7 @@ def periodic(params: dict, m: int, columns: int, delta: float, folder: Path) -> 
         record = run_scene(scene, folder, overwrite=True)
     if record["status"] != "complete":
         raise ValueError(f"the periodic sector in {folder} did not complete: {record['reason']}")
-    return outer_energy(record["steps"][-1])
+    return energies(record["steps"][-1])
 
 
 def row(folder: Path, out: Path) -> dict:
@@ -127,15 +136,17 @@ def row(folder: Path, out: Path) -> dict:
         u_periodic = next(iter(each.values()))
     else:
         (c0, u0), (c1, u1) = each.items()
-        u_periodic = u0 + (u1 - u0) * (per - c0) / (c1 - c0)
-    u_sim = outer_energy(last)
+        u_periodic = tuple(a + (b - a) * (per - c0) / (c1 - c0) for a, b in zip(u0, u1))
+    u_sim, u_kappa = energies(last)
     return {"run": folder.name, "t": params["t"], "w": params["w"], "n_r": params["n_r"],
             "n_theta": n_theta, "delta": delta, "m": m,
             "kinetic_ratio": last.get("kinetic_ratio"),
             "cv_inner": rims["inner"][0], "factor_inner": rims["inner"][1],
             "cv_outer": rims["outer"][0], "factor_outer": rims["outer"][1],
-            "u_sim": u_sim, "u_sim_periodic": u_periodic, "periodic_columns": list(each),
-            "u_sim_periodic_each": list(each.values()), "excess": u_sim / u_periodic - 1}
+            "u_sim": u_sim, "u_sim_periodic": u_periodic[0], "periodic_columns": list(each),
+            "u_sim_periodic_each": [u[0] for u in each.values()],
+            "excess": u_sim / u_periodic[0] - 1, "u_kappa": u_kappa,
+            "u_kappa_periodic": u_periodic[1], "kappa_excess": u_kappa / u_periodic[1] - 1}
 
 
 def fit(rows: list[dict]) -> dict | None:
@@ -159,13 +170,14 @@ def fit(rows: list[dict]) -> dict | None:
 def table(rows: list[dict]) -> str:
     """The markdown table of the rows."""
     lines = ["| run | t | w | Δ | m | K/E | CV inner | CV outer | F outer − 1 | U_sim (J) | "
-             "U_sim periodic (J) | U_sim / periodic − 1 |", "|" + "---|" * 12]
+             "U_sim periodic (J) | U_sim / periodic − 1 | U_⟨κ²⟩ / periodic − 1 |",
+             "|" + "---|" * 13]
     for r in rows:
         lines.append(
             f"| {r['run']} | {r['t']:g} | {r['w']:g} | {r['delta']:.3g} | {r['m']} | "
             f"{r['kinetic_ratio']:.1e} | {r['cv_inner']:.3f} | {r['cv_outer']:.3f} | "
             f"{r['factor_outer'] - 1:.4f} | {r['u_sim']:.5e} | {r['u_sim_periodic']:.5e} | "
-            f"{r['excess']:+.4f} |")
+            f"{r['excess']:+.4f} | {r['kappa_excess']:+.4f} |")
     return "\n".join(lines)
 
 
