@@ -44,6 +44,7 @@ nav:
       - The dynamic wavenumber study: wavenumber_study.md
       - The wavenumber over (t, w): wavenumber_grid.md
       - Does the wavenumber arrest?: wavenumber_arrest.md
+      - Unequal wrinkles and the energy: wavelength_spread.md
   - User guide:
       - Runs: inner_lame.md
       - Scene keys: scene_keys.md

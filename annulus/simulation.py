@@ -272,8 +272,9 @@ def load_checkpoint(folder: Path, end_delta: float | None = None
         Extend a complete fully dynamic run that ended at its ``end_delta`` to this later
         Delta on the same ramp: the record comes back with this ``end_delta`` in its
         ``params``, and resuming from the returned state integrates on from the last step.
-        It differs from one run straight to ``end_delta`` only by the shortened step that
-        landed on the first run's end (a step within the error tolerance like any other).
+        The first run's last step was shortened to land on its end, so from there the step
+        sequence differs from that of one run straight to ``end_delta``: the two agree to
+        the time-step error.
 
     Raises
     ------

@@ -136,7 +136,8 @@ def row(folder: Path, out: Path) -> dict:
         u_periodic = next(iter(each.values()))
     else:
         (c0, u0), (c1, u1) = each.items()
-        u_periodic = tuple(a + (b - a) * (per - c0) / (c1 - c0) for a, b in zip(u0, u1))
+        u_periodic = tuple(a + (b - a) * (per - c0) / (c1 - c0)
+                           for a, b in zip(u0, u1, strict=True))
     u_sim, u_kappa = energies(last)
     return {"run": folder.name, "t": params["t"], "w": params["w"], "n_r": params["n_r"],
             "n_theta": n_theta, "delta": delta, "m": m,
