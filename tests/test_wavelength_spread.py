@@ -45,8 +45,10 @@ def test_periodic_ring_has_no_spread_and_a_modulated_one_has():
     assert cv < 1e-9 and factor == pytest.approx(1.0, abs=1e-12)
     lam = spread.wavelengths(spread.crossings(theta, np.sin(_phase(theta, m, 1.5))))
     cv, factor = spread.spread(lam)
-    # F = 1 + CV^2 + O(CV^3); at CV ~ 0.15 the remainder is a few 1e-3
-    assert 0.05 < cv < 0.5 and factor - 1 == pytest.approx(cv**2, rel=0.1)
+    # F - 1 = <delta^2> - <delta^3> + ... with delta = lambda/mean - 1: the remainder past
+    # CV^2 = <delta^2> is at most CV^2 d/(1 - d), d = max|delta| (a geometric series)
+    d = np.abs(lam / lam.mean() - 1).max()
+    assert 0.05 < cv < 0.5 and abs(factor - 1 - cv**2) <= cv**2 * d / (1 - d)
     assert lam.sum() == pytest.approx(2 * 2 * np.pi)  # each point of the ring in two wrinkles
 
 

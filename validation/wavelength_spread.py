@@ -44,6 +44,7 @@ import numpy as np
 
 from annulus.scenes.scene import load_scene
 from annulus.simulation import run_scene
+from validation.wavenumber_convergence import _finished
 
 COLUMNS = ["run", "t", "w", "n_r", "n_theta", "delta", "m", "kinetic_ratio", "cv_inner",
            "factor_inner", "cv_outer", "factor_outer", "u_sim", "u_sim_periodic",
@@ -107,11 +108,7 @@ def periodic(params: dict, m: int, columns: int, delta: float,
         key: params[key] for key in ("w", "t", "E", "nu", "n_r", "amplitude", "membrane_order",
                                      "bending", "kinematics")} | {
         "imperfection": f"mode {m}", "sector": 1, "n_theta": columns * m, "delta_max": delta})
-    path = folder / "result.json"
-    record = json.loads(path.read_text()) if path.exists() else None
-    if record is None or record["status"] != "complete" or load_scene(
-            None, record["params"]) != scene:
-        record = run_scene(scene, folder, overwrite=True)
+    record = _finished(folder, scene) or run_scene(scene, folder, overwrite=True)
     if record["status"] != "complete":
         raise ValueError(f"the periodic sector in {folder} did not complete: {record['reason']}")
     return energies(record["steps"][-1])
@@ -192,7 +189,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         out.mkdir(parents=True, exist_ok=True)
         rows = [row(Path(folder), out) for folder in args.runs]
-    except (OSError, ValueError, KeyError) as err:
+    except (OSError, ValueError, KeyError, meshio.ReadError) as err:
         print(f"wavelength_spread: error: {err}", file=sys.stderr)
         return 2
     fitted = fit(rows)

@@ -296,7 +296,6 @@ def collect(args: argparse.Namespace, every: dict, row_of, write_rows) -> list[d
     return rows
 
 
-
 def run_study(prog: str, args: argparse.Namespace, every: dict, row_of, write_rows, plot,
               columns: list[str]) -> int:
     """The body of a study's ``main``: check ``--only``, collect the rows into ``args.out``
@@ -314,6 +313,7 @@ def run_study(prog: str, args: argparse.Namespace, every: dict, row_of, write_ro
         print(" | ".join(str(r[c]) for c in columns))
     print(json.dumps(fits, indent=1))
     return 0
+
 
 def main(argv: list[str] | None = None) -> int:
     """Run (or read back) the cases, write the table and the plot."""

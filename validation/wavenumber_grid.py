@@ -227,5 +227,6 @@ def main(argv: list[str] | None = None) -> int:
                      lambda rows, out: write(rows, study, out),
                      lambda rows, fits, out: plot(rows, study, fits, out), COLUMNS)
 
+
 if __name__ == "__main__":
     sys.exit(main())
