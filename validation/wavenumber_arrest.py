@@ -89,7 +89,7 @@ def cases(study: dict) -> dict[str, dict]:
     for seed in study["seeds"]:
         for t, w, n_r, n_theta in study["points"]:
             out[f"t{t:g}_w{w:g}_seed{seed}"] = point(t, w, n_r, n_theta, seed)
-    centre, thinnest = study["points"][0], min(study["points"])
+    centre, thinnest = study["points"][0], min(study["points"], key=lambda point: point[0])
     for t, w, *_ in (centre, thinnest):
         out[f"t{t:g}_w{w:g}_seed0"]["end_delta"] = RAMP_END
     for ramp in study["ramps"]:
@@ -225,6 +225,7 @@ def main(argv: list[str] | None = None) -> int:
                      lambda name, overrides, out, run: row(name, overrides, out, study, run),
                      lambda rows, out: write(rows, study, out),
                      lambda rows, fits, out: plot(rows, study, fits, out), COLUMNS)
+
 
 if __name__ == "__main__":
     sys.exit(main())
