@@ -5,7 +5,7 @@ import pytest
 import scipy.sparse as sp
 
 from annulus.engine.constraints import Constraints
-from annulus.solve.continuation import PathOptions, follow
+from annulus.solve.continuation import PathOptions, follow, predict, tangent_predictor
 from annulus.solve.minimizer import INDEFINITE_START, NewtonOptions, minimize
 
 
@@ -218,3 +218,56 @@ def test_a_descent_through_negative_curvature_continues_as_a_snap():
     assert [s.load for s in steps] == [0.8] and steps[0].cutbacks == 0
     assert steps[0].snap and steps[0].stable
     assert steps[0].x[1] - 0.64 == pytest.approx(-1.0, abs=1e-6)
+
+
+class SoftQuartic:
+    """E = eps y^2 / 2 + y^4 / 4 - lambda y with x = (lambda, y), lambda prescribed.
+
+    The minimum solves eps y + y^3 = lambda.  At y = 0 the tangent is ``eps``, so the
+    tangent predictor's step ``h / eps`` misses the true ``y ~ h^(1/3)`` by a factor
+    that grows as ``eps -> 0``: the soft mode next to a fold or a bifurcation.
+    """
+
+    def __init__(self, eps):
+        self.eps = eps
+
+    def energy(self, x):
+        return float(self.eps * x[1] ** 2 / 2 + x[1] ** 4 / 4 - x[0] * x[1])
+
+    def linearize(self, x):
+        r = np.array([-x[1], self.eps * x[1] + x[1] ** 3 - x[0]])
+        K = np.array([[0.0, -1.0], [-1.0, self.eps + 3 * x[1] ** 2]])
+        return r, sp.csr_matrix(K)
+
+    def relax(self, x, constraint):
+        return np.array([], dtype=int), np.array([])
+
+
+def _fixed(load):
+    return Constraints(2).fix(np.array([0]), load).build()
+
+
+@pytest.mark.parametrize("eps", [1e-4, 1e-2])
+def test_predict_keeps_the_zeroth_order_start_at_a_soft_tangent(eps):
+    """From the state y = 0 at lambda = 0 a step h = 0.1 is predicted by the tangent at
+    y = h / eps (E ~ (h / eps)^4 / 4); the zeroth-order start y = 0 (E = 0) is lower
+    and is the one kept."""
+    problem, x = SoftQuartic(eps), np.zeros(2)
+    old, new = _fixed(0.0), _fixed(0.1)
+    tangent = tangent_predictor(problem, x, old, new)
+    assert tangent[1] == pytest.approx(0.1 / eps, rel=1e-12)
+    kept = predict(problem, [x], [0.0], [old], 0.1, new)
+    np.testing.assert_array_equal(kept, [0.1, 0.0])
+    assert problem.energy(kept) < problem.energy(tangent)
+
+
+def test_predict_keeps_the_tangent_start_where_the_tangent_is_stiff():
+    """On the stiff part of the branch (y = 1, lambda = eps + 1) the tangent step is
+    accurate to second order and beats the zeroth-order start."""
+    problem = SoftQuartic(1e-4)
+    load = problem.eps + 1.0
+    x, old, new = np.array([load, 1.0]), _fixed(load), _fixed(load + 0.1)
+    tangent = tangent_predictor(problem, x, old, new)
+    kept = predict(problem, [x], [load], [old], load + 0.1, new)
+    np.testing.assert_array_equal(kept, tangent)
+    assert problem.energy(tangent) < problem.energy(np.array([load + 0.1, 1.0]))

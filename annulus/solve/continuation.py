@@ -23,7 +23,8 @@ extrapolates along the path instead,
     x_pred = x_k + s (x_k - x_{k-1}),   s = (lambda_new - lambda_k) / (lambda_k - lambda_{k-1}),
 
 then puts the prescribed DOFs at their new values and relaxes the membrane.
-:func:`predict` computes both and keeps the one of lower energy.
+:func:`predict` computes both, and the *zeroth-order predictor* (the last state with
+the prescribed values moved, membrane-relaxed), and keeps the one of lowest energy.
 """
 
 from __future__ import annotations
@@ -73,18 +74,25 @@ def predict(
     new: AffineConstraint,
     factor: Factorization | None = None,
 ) -> np.ndarray:
-    """The lower-energy of the tangent and (once two states exist) secant predictions.
+    """The lowest-energy of the zeroth-order, tangent and (once two states exist) secant
+    predictions.
 
     The tangent predictor is exact to first order in the load increment when the
     prescribed values are linear in the load (the inner-Lamé rim, ``u = -Delta e_r``);
     the secant predictor wins when they are not (the rolled cylinder's ``u_x ~ kappa^2``).
+    Both fail next to a fold or a bifurcation, where the reduced tangent has an
+    eigenvalue near zero and the linear step along its soft mode is far outside the
+    quadratic model's range (after a snap, energies 10^2-10^4 times the state's were
+    measured on a Fig. 4a sector); the zeroth-order prediction, the last state with
+    the prescribed values moved and the membrane relaxed, is then the best start.
     Comparing energies picks the right one without knowing which case applies.
     """
-    tangent = tangent_predictor(problem, states[-1], constraints[-1], new, factor)
-    if len(states) < 2:
-        return tangent
-    secant = secant_predictor(problem, states, loads, load, new)
-    return min((tangent, secant), key=problem.energy)
+    x, old = states[-1], constraints[-1]
+    candidates = [_relaxed(problem, x + (new.g - old.g), new),
+                  tangent_predictor(problem, x, old, new, factor)]
+    if len(states) >= 2:
+        candidates.append(secant_predictor(problem, states, loads, load, new))
+    return min(candidates, key=problem.energy)
 
 
 def tangent_predictor(
