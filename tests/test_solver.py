@@ -271,3 +271,39 @@ def test_predict_keeps_the_tangent_start_where_the_tangent_is_stiff():
     kept = predict(problem, [x], [load], [old], load + 0.1, new)
     np.testing.assert_array_equal(kept, tangent)
     assert problem.energy(tangent) < problem.energy(np.array([load + 0.1, 1.0]))
+
+
+class SoftQuarticWithFarWell(SoftQuartic):
+    """:class:`SoftQuartic` plus a Gaussian well ``-D exp(-(y - Y)^2 / 2)`` at ``Y = 50``.
+
+    With ``D = 1e6`` the well holds a local minimum near ``y = Y`` at every load of the
+    test (the quartic's slope there, ``Y^3 = 1.25e5``, is below the well's largest,
+    ``D e^(-1/2) = 6.1e5``), far above the branch through ``y = 0`` in energy.
+    """
+
+    Y, D = 50.0, 1e6
+
+    def energy(self, x):
+        return super().energy(x) - self.D * np.exp(-((x[1] - self.Y) ** 2) / 2)
+
+    def linearize(self, x):
+        r, K = super().linearize(x)
+        g = self.D * np.exp(-((x[1] - self.Y) ** 2) / 2)
+        r[1] += g * (x[1] - self.Y)
+        K = K.toarray()
+        K[1, 1] += g * (1.0 - (x[1] - self.Y) ** 2)
+        return r, sp.csr_matrix(K)
+
+
+def test_path_stays_on_its_branch_past_a_soft_tangent():
+    """From y = 0, where the tangent is eps = 1e-3, the tangent prediction of the first
+    step (lambda 0 -> 0.05) is y = 50, inside the far well; the path must still follow
+    the branch eps y + y^3 = lambda through the origin."""
+    problem = SoftQuarticWithFarWell(1e-3)
+    steps = follow(problem, _fixed, 0.2, np.zeros(2),
+                   PathOptions(first_step=0.05, max_step=0.05), NewtonOptions(energy_scale=1e-9))
+    assert tangent_predictor(problem, np.zeros(2), _fixed(0.0), _fixed(0.05))[1] == \
+        pytest.approx(problem.Y, rel=1e-12)
+    for s in steps:
+        branch = min(np.roots([1.0, 0.0, problem.eps, -s.load]), key=lambda r: abs(r.imag)).real
+        assert s.stable and s.x[1] == pytest.approx(branch, rel=1e-6)
