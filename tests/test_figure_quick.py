@@ -27,11 +27,14 @@ def _record(slope_sim: float, folder: str) -> dict:
               "energy": {"bending_outer": 0.9 * slope_sim * d,
                          "stretching_outer": 0.1 * slope_sim * d},
               "model": {"U_bend": 1.0 * d, "U_kappa_measured": 0.9 * d}} for d in DELTAS]
-    return {"steps": steps, "folder": folder}
+    return {"steps": steps, "folder": folder, "warnings": [],
+            "params": {"w": 1.0, "t": 6.67e-4, "imperfection": "mode 25"}}
 
 
-def _make(tmp_path, monkeypatch, size, slopes):
+def _make(tmp_path, monkeypatch, size, slopes, warnings=None):
     records = [_record(slopes[a], str(tmp_path / f"case{a}")) for a in size.amplitudes]
+    for k, text in (warnings or {}).items():
+        records[k]["warnings"] = [text]
     monkeypatch.setattr(fig5, "run_cases", lambda scenes, out: records)
     record = fig5.make(tmp_path, size)
     assert json.loads((tmp_path / "fig5.json").read_text())["comparison"] == record["comparison"]
@@ -83,3 +86,18 @@ def test_full_mesh_with_a_monotonic_series_shows_every_value(tmp_path, monkeypat
 def test_markdown_shows_a_resolved_value_and_hides_an_unresolved_one():
     text = markdown_table([row("a", 1.0, 0.8, "n"), row("b", 1.0, 0.8, "n", resolved=False)])
     assert "| a | 1 | 0.8 | n |" in text and f"| b | 1 | {NOT_RESOLVED} | n |" in text
+
+
+def test_a_figure_lists_the_validity_warnings_of_its_runs(tmp_path, monkeypatch):
+    """A run's own warning (e.g. too much stretching for the cone model) reaches the figure's
+    JSON and the text under its table, with the case it belongs to; no warning, no list."""
+    text = "stretching holds 16% of the outer-region energy at Delta = 0.267 (> 10%)"
+    record, _, _ = _make(tmp_path, monkeypatch, FULL, _monotonic(FULL), {1: text})
+    case = f"case{FULL.amplitudes[1]}"
+    assert record["run_warnings"] == [{"case": case, "w": 1.0, "t": 6.67e-4,
+                                       "imperfection": "mode 25", "warning": text}]
+    md = (tmp_path / "fig5.md").read_text()
+    assert md.count(f"- `cases/{case}` (w = 1, t = 0.000667, mode 25): {text}") == 1
+    record, _, _ = _make(tmp_path, monkeypatch, FULL, _monotonic(FULL))
+    assert record["run_warnings"] == []
+    assert "Validity warnings" not in (tmp_path / "fig5.md").read_text()

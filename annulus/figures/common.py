@@ -202,9 +202,25 @@ def pyplot():
     return plt
 
 
+def run_warnings(records: list[dict]) -> list[dict]:
+    """The validity warnings of the runs behind a figure, one entry per warning.
+
+    Each run checks where its results leave their range of validity
+    (:mod:`annulus.observe.validity`, ``warnings`` of its ``result.json``); a figure that
+    uses the run passes them on, so a comparison row is never read without them.
+    """
+    return [{"case": Path(r["folder"]).name, "w": r["params"]["w"], "t": r["params"]["t"],
+             "imperfection": r["params"]["imperfection"], "warning": text}
+            for r in records for text in r.get("warnings", [])]
+
+
 def write_outputs(out: Path, name: str, title: str, fig, data: dict,
-                  comparison: list[dict], size: Size) -> dict:
-    """Write ``fig<name>.png``, ``.json`` (data and comparison) and ``.md`` into ``out``."""
+                  comparison: list[dict], size: Size, records: list[dict] = ()) -> dict:
+    """Write ``fig<name>.png``, ``.json`` (data and comparison) and ``.md`` into ``out``.
+
+    ``records`` are the runs the figure used: their validity warnings (:func:`run_warnings`)
+    go into the JSON (``run_warnings``) and under the table of the ``.md``.
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if size.kinematics != "fvk":  # FvK is the paper-comparison default; say when it is not
@@ -219,7 +235,8 @@ def write_outputs(out: Path, name: str, title: str, fig, data: dict,
     pyplot().close(fig)
     record = {"figure": name, "title": title, "size": size.name,
               "elements_per_wavelength": size.elements_per_wavelength,
-              "kinematics": size.kinematics, **data, "comparison": comparison}
+              "kinematics": size.kinematics, **data, "comparison": comparison,
+              "run_warnings": (warnings := run_warnings(list(records)))}
     io.write_json(out / f"fig{name}.json", record)
     text = (f"# Fig. {name}: {title}\n\nSize `{size.name}` "
             f"({size.elements_per_wavelength} elements per wavelength, {size.kinematics} "
@@ -228,6 +245,10 @@ def write_outputs(out: Path, name: str, title: str, fig, data: dict,
                "(docs/figures.md, \"Quick figures\"); the JSON keeps it with "
                "`resolved: false`.\n\n" if unresolved else "")
             + markdown_table(comparison))
+    if warnings:
+        text += ("\nValidity warnings of the runs (`run_warnings` in the JSON):\n\n"
+                 + "".join(f"- `cases/{v['case']}` (w = {v['w']:g}, t = {v['t']:g}, "
+                           f"{v['imperfection']}): {v['warning']}\n" for v in warnings))
     (out / f"fig{name}.md").write_text(text)
     return record
 

@@ -96,4 +96,4 @@ def make(out: Path, size: Size) -> dict:
             "rms_relative": fit["rms"] / fit["rms_height"],
             "folder": record["folder"]}
     return write_outputs(out, "3", "cone-triangle model over the simulation", fig, data,
-                         comparison, size)
+                         comparison, size, [record])

@@ -70,4 +70,4 @@ def make(out: Path, size: Size) -> dict:
             "radial_strain": strain.tolist(), "radial_slope_term": slope_term,
             "folder": record["folder"]}
     return write_outputs(out, "4a", "apparent radial strain against Δ", fig, data, comparison,
-                         size)
+                         size, [record])

@@ -544,4 +544,4 @@ def make(out: Path, size: Size) -> dict:
                  + ("; length: signed length strain of the node ring's circle, bond_paper: "
                     "signed bond strain on it at the paper's spacing" if exact else "")}
     return write_outputs(out, "4b", "residual hoop strain against m²t²/(1+w)²", fig, data,
-                         comparison, size)
+                         comparison, size, records)

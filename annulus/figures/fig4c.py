@@ -94,7 +94,7 @@ def make(out: Path, size: Size) -> dict:
     comparison = _comparison(series)
     data = {"series": series, "examples": examples}
     return write_outputs(out, "4c", "slope angles against Δ/r, coloured by η", fig, data,
-                         comparison, size)
+                         comparison, size, records)
 
 
 def _comparison(series: list[dict]) -> list[dict]:

@@ -155,4 +155,4 @@ def make(out: Path, size: Size) -> dict:
             "resolved": {"U_sim": energy, "extrapolation": extrapolated},
             "amplitude_series": series}
     return write_outputs(out, "5", "outer-region energy: simulation, cone model, ⟨κ²⟩", fig,
-                         data, comparison, size)
+                         data, comparison, size, records)

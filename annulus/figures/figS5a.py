@@ -79,4 +79,4 @@ def make(out: Path, size: Size) -> dict:
             "outer": outer.tolist(), "marked_rings": marked, "kappa_n_sq_outer": k,
             "folder": record["folder"]}
     return write_outputs(out, "S5a", "ring energies against distance from the inner rim", fig,
-                         data, comparison, size)
+                         data, comparison, size, [record])

@@ -156,4 +156,4 @@ def make(out: Path, size: Size) -> dict:
             "half_wave_asymmetry": asymmetry,
             "folder": record["folder"]}
     return write_outputs(out, "S5b", "hoop strain around the mid circle", fig, data,
-                         comparison, size)
+                         comparison, size, [record])

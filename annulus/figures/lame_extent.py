@@ -62,4 +62,4 @@ def make(out: Path, size: Size) -> dict:
     fig.tight_layout()
     return write_outputs(out, "lame-extent", "Lamé wrinkled-zone extent against tau", fig,
                          {"w": W, "tau_c": model.lame.threshold(W), "series": series},
-                         comparison, size)
+                         comparison, size, records)
