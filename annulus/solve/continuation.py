@@ -80,11 +80,12 @@ def predict(
     The tangent predictor is exact to first order in the load increment when the
     prescribed values are linear in the load (the inner-Lamé rim, ``u = -Delta e_r``);
     the secant predictor wins when they are not (the rolled cylinder's ``u_x ~ kappa^2``).
-    Both fail next to a fold or a bifurcation, where the reduced tangent has an
-    eigenvalue near zero and the linear step along its soft mode is far outside the
-    quadratic model's range (after a snap, energies 10^2-10^4 times the state's were
-    measured on a Fig. 4a sector); the zeroth-order prediction, the last state with
-    the prescribed values moved and the membrane relaxed, is then the best start.
+    The tangent step fails next to a fold or a bifurcation, where the reduced tangent
+    has an eigenvalue near zero and the linear step along its soft mode is far outside
+    the quadratic model's range (after a snap, energies 10^2-10^4 times the state's were
+    measured on a Fig. 4a sector), and right after a snap there is no secant (the path
+    does not extrapolate across a jump); the zeroth-order prediction, the last state
+    with the prescribed values moved and the membrane relaxed, is then the best start.
     Comparing energies picks the right one without knowing which case applies.
     """
     x, old = states[-1], constraints[-1]
