@@ -500,7 +500,10 @@ def make(out: Path, size: Size) -> dict:
         fit = fits[key]
         resolved = size.resolves_energy or key == "bond"
         note = _sign_count(values[key]) + "; " + (
-            "the strain the energy sees" if key == "fvk" else
+            "the strain the energy sees" + ("" if exact else (
+                "; the mean over one element ring of a strain that changes sign in the rim's "
+                "boundary layer, not mesh-converged (docs/hoop_strain.md)"))
+            if key == "fvk" else
             "FvK keeps only the leading in-plane terms, so a 3-D bond length is not what it "
             "holds small" if key == "bond" else
             "chord part removed: Gauss quadrature of |∂φ/∂θ| against the stress-free circle"
