@@ -44,7 +44,7 @@ import numpy as np
 
 from annulus.scenes.scene import load_scene
 from annulus.simulation import run_scene
-from validation.wavenumber_convergence import _finished
+from validation.wavenumber_convergence import finished_run
 
 COLUMNS = ["run", "t", "w", "n_r", "n_theta", "delta", "m", "kinetic_ratio", "cv_inner",
            "factor_inner", "cv_outer", "factor_outer", "u_sim", "u_sim_periodic",
@@ -108,7 +108,7 @@ def periodic(params: dict, m: int, columns: int, delta: float,
         key: params[key] for key in ("w", "t", "E", "nu", "n_r", "amplitude", "membrane_order",
                                      "bending", "kinematics")} | {
         "imperfection": f"mode {m}", "sector": 1, "n_theta": columns * m, "delta_max": delta})
-    record = _finished(folder, scene) or run_scene(scene, folder, overwrite=True)
+    record = finished_run(folder, scene) or run_scene(scene, folder, overwrite=True)
     if record["status"] != "complete":
         raise ValueError(f"the periodic sector in {folder} did not complete: {record['reason']}")
     return energies(record["steps"][-1])

@@ -114,7 +114,7 @@ def run_case(name: str, overrides: dict, out: Path, compare: float,
     """
     scene = load_scene(None, overrides)
     folder = out / name
-    record, cpu = _finished(folder, scene, partial=not run), None
+    record, cpu = finished_run(folder, scene, partial=not run), None
     if record is None and not run:
         return None
     spent = folder / "cpu_s.txt"
@@ -150,8 +150,23 @@ def _extendable(folder: Path, scene: Scene) -> bool:
             and load_scene(None, {**params, "end_delta": scene.end_delta}) == scene)
 
 
-def _finished(folder: Path, scene: Scene, partial: bool = False) -> dict | None:
-    """The record of a complete run of ``scene`` in ``folder`` (any run, if partial)."""
+def finished_run(folder: Path, scene: Scene, partial: bool = False) -> dict | None:
+    """The ``result.json`` record of a complete run of ``scene`` in ``folder``.
+
+    Parameters
+    ----------
+    folder : Path
+        A run folder (it need not exist).
+    scene : Scene
+        The scene the run must have been made from, key for key.
+    partial : bool
+        Accept an interrupted or failed run too, if it holds at least one step.
+
+    Returns
+    -------
+    dict or None
+        The record, or None when there is no such run.
+    """
     path = folder / "result.json"
     if not path.exists():
         return None

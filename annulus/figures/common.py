@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -202,7 +203,7 @@ def pyplot():
     return plt
 
 
-def run_warnings(records: list[dict]) -> list[dict]:
+def run_warnings(records: Sequence[dict]) -> list[dict]:
     """The validity warnings of the runs behind a figure, one entry per warning.
 
     Each run checks where its results leave their range of validity
@@ -215,7 +216,7 @@ def run_warnings(records: list[dict]) -> list[dict]:
 
 
 def write_outputs(out: Path, name: str, title: str, fig, data: dict,
-                  comparison: list[dict], size: Size, records: list[dict] = ()) -> dict:
+                  comparison: list[dict], size: Size, records: Sequence[dict] = ()) -> dict:
     """Write ``fig<name>.png``, ``.json`` (data and comparison) and ``.md`` into ``out``.
 
     ``records`` are the runs the figure used: their validity warnings (:func:`run_warnings`)
@@ -236,7 +237,7 @@ def write_outputs(out: Path, name: str, title: str, fig, data: dict,
     record = {"figure": name, "title": title, "size": size.name,
               "elements_per_wavelength": size.elements_per_wavelength,
               "kinematics": size.kinematics, **data, "comparison": comparison,
-              "run_warnings": (warnings := run_warnings(list(records)))}
+              "run_warnings": (warnings := run_warnings(records))}
     io.write_json(out / f"fig{name}.json", record)
     text = (f"# Fig. {name}: {title}\n\nSize `{size.name}` "
             f"({size.elements_per_wavelength} elements per wavelength, {size.kinematics} "

@@ -495,22 +495,21 @@ def make(out: Path, size: Size) -> dict:
     ax.set_ylabel(r"$|\epsilon_{\theta\theta}^{\rm resid}|$ (filled: compressed)")
     ax.set_title(f"Residual hoop strain at the outer rim, Δ = {samples[0]['delta']:.3g}")
     ax.legend(fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.13))
+    notes = {
+        "fvk": "the strain the energy sees" + ("" if exact else (
+            "; the mean over one element ring of a strain that changes sign in the rim's "
+            "boundary layer, not mesh-converged (docs/hoop_strain.md)")),
+        "bond": "FvK keeps only the leading in-plane terms, so a 3-D bond length is not what "
+                "it holds small",
+        "length": "chord part removed: Gauss quadrature of |∂φ/∂θ| against the stress-free "
+                  "circle",
+        "peak": "the compression peak of the rim's boundary layer (fig4b.depth_profile)",
+        "bond_paper": "chord part included, as the paper's nodes carry it"}
     comparison = []
     for key, (_, _, label, _) in series.items():
         fit = fits[key]
         resolved = size.resolves_energy or key == "bond"
-        note = _sign_count(values[key]) + "; " + (
-            "the strain the energy sees" + ("" if exact else (
-                "; the mean over one element ring of a strain that changes sign in the rim's "
-                "boundary layer, not mesh-converged (docs/hoop_strain.md)"))
-            if key == "fvk" else
-            "FvK keeps only the leading in-plane terms, so a 3-D bond length is not what it "
-            "holds small" if key == "bond" else
-            "chord part removed: Gauss quadrature of |∂φ/∂θ| against the stress-free circle"
-            if key == "length" else
-            "the compression peak of the rim's boundary layer (fig4b.depth_profile)"
-            if key == "peak" else
-            "chord part included, as the paper's nodes carry it")
+        note = _sign_count(values[key]) + "; " + notes[key]
         comparison += [
             row(f"slope ({label})", 1.0, f"{fit['slope']:.3g} ± {fit['slope_err']:.2g}",
                 "log-log least squares of the magnitude over all samples; " + note

@@ -89,11 +89,24 @@ def predict(
     Comparing energies picks the right one without knowing which case applies.
     """
     x, old = states[-1], constraints[-1]
-    candidates = [_relaxed(problem, x + (new.g - old.g), new),
+    candidates = [zeroth_order_predictor(problem, x, old, new),
                   tangent_predictor(problem, x, old, new, factor)]
     if len(states) >= 2:
         candidates.append(secant_predictor(problem, states, loads, load, new))
     return min(candidates, key=problem.energy)
+
+
+def zeroth_order_predictor(
+    problem: EnergyProblem, x: np.ndarray, old: AffineConstraint, new: AffineConstraint
+) -> np.ndarray:
+    """The converged state ``x`` at ``old`` with the prescribed values moved to ``new``.
+
+    Returns
+    -------
+    ndarray
+        ``x + (g_new - g_old)``, membrane-relaxed: a state satisfying ``new``.
+    """
+    return _relaxed(problem, x + (new.g - old.g), new)
 
 
 def tangent_predictor(
@@ -122,14 +135,15 @@ def tangent_predictor(
     -------
     ndarray
         A state satisfying ``new``.  When the reduced tangent is singular or
-        indefinite the linear step is skipped and only the membrane is relaxed.
+        indefinite the linear step is skipped: the :func:`zeroth_order_predictor`.
     """
     dg = new.g - old.g
     R, K = problem.linearize(x)
-    b = -new.reduce(R + K @ dg)
     if factor is None:
         factor = factorize(new.reduce_matrix(K), inertia=False)
-    eta = factor.solve(b) if factor is not None else np.zeros(new.T.shape[1])
+    if factor is None:
+        return zeroth_order_predictor(problem, x, old, new)
+    eta = factor.solve(-new.reduce(R + K @ dg))
     return _relaxed(problem, x + dg + new.T @ eta, new)
 
 
